@@ -1,0 +1,105 @@
+"""The ``Environment`` protocol: batches of actions in, batches of outcomes and flags out.
+
+An environment knows nothing of learning (DESIGN.md). Every movement starts from the same rest
+posture (paper §5.1), so an environment is a noisy map ``a -> y`` from the motor space ``A`` to
+the outcome space.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sgim.spaces import Box, FloatArray
+
+
+class Status(IntEnum):
+    """Per-movement flag. Anything but ``OK`` means the outcome is a substitute (see docs)."""
+
+    OK = 0
+    #: the effector never produced an outcome within the time limit (e.g. hook never landed)
+    TIMEOUT = 1
+    #: the start state was infeasible (e.g. penetrating contacts at rest)
+    INFEASIBLE_START = 2
+    #: the simulation diverged (non-finite state or a warning from the physics engine)
+    DIVERGED = 3
+
+
+@dataclass(frozen=True)
+class Outcomes:
+    """Result of executing a batch of ``B`` movements.
+
+    ``outcomes`` is ``(B, n_y)`` and always finite: for a movement whose ``status`` is not ``OK``
+    it holds the environment's ``rest_outcome`` (what the learner observes when nothing happened).
+    """
+
+    outcomes: FloatArray
+    status: NDArray[np.int8]
+
+    @property
+    def ok(self) -> NDArray[np.bool_]:
+        return np.asarray(self.status == Status.OK)
+
+    def __len__(self) -> int:
+        return int(self.outcomes.shape[0])
+
+
+@runtime_checkable
+class Environment(Protocol):
+    """What a learner's actions are executed in."""
+
+    name: str
+
+    @property
+    def motor_space(self) -> Box:
+        """The action box ``A`` (``[-1, 1]^n_a`` for every shipped environment)."""
+        ...
+
+    @property
+    def outcome_space(self) -> Box:
+        """The box of outcomes considered reachable (normalised units); task spaces derive from it."""
+        ...
+
+    @property
+    def rest_outcome(self) -> FloatArray:
+        """``y_org``: the outcome of the rest posture (SPEC §1)."""
+        ...
+
+    def execute(self, actions: ArrayLike, rng: np.random.Generator) -> Outcomes:
+        """Execute ``(B, n_a)`` actions; noise is drawn from ``rng`` only."""
+        ...
+
+    def params(self) -> dict[str, object]:
+        """JSON-able parameters that recreate this environment with ``make_env``."""
+        ...
+
+
+def check_actions(actions: ArrayLike, motor_space: Box) -> FloatArray:
+    """Validate a batch of actions: shape ``(B, n_a)``, finite, inside ``motor_space``.
+
+    Raises ``ValueError`` naming the first bad row.
+    """
+    a = np.asarray(actions, dtype=float)
+    if a.ndim == 1:
+        a = a[None, :]
+    if a.ndim != 2 or a.shape[1] != motor_space.dim:
+        raise ValueError(
+            f"actions must have shape (B, {motor_space.dim}), got {np.shape(actions)}"
+        )
+    finite = np.all(np.isfinite(a), axis=1)
+    if not np.all(finite):
+        row = int(np.argmin(finite))
+        raise ValueError(f"action row {row} is not finite: {a[row].tolist()}")
+    tol = 1e-9
+    inside = np.all((a >= motor_space.low - tol) & (a <= motor_space.high + tol), axis=1)
+    if not np.all(inside):
+        row = int(np.argmin(inside))
+        raise ValueError(
+            f"action row {row} is outside the motor space "
+            f"[{motor_space.low.min()}, {motor_space.high.max()}]: {a[row].tolist()}"
+        )
+    return np.clip(a, motor_space.low, motor_space.high)

@@ -1,0 +1,117 @@
+"""Boxes, atomic pickle-free state files, configuration parsing and validation."""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sgim.config import ConfigError, build_dataclass, parse_assignments
+from sgim.io import atomic_savez, atomic_write_json, load_state, save_state
+from sgim.spaces import Box
+
+
+def test_box_sample_contains_and_scale() -> None:
+    box = Box([0.0, -1.0], [2.0, 1.0])
+    pts = box.sample(np.random.default_rng(0), 1000)
+    assert pts.shape == (1000, 2)
+    assert box.contains(pts).all()
+    big = box.scaled(20.0)
+    np.testing.assert_allclose(big.size, [40.0, 40.0])
+    np.testing.assert_allclose(big.centre, box.centre)
+    assert big.volume == pytest.approx(400 * box.volume)
+    assert not box.contains([2.5, 0.0])
+
+
+@pytest.mark.parametrize(
+    ("low", "high", "match"),
+    [([0, 0], [1], "differ"), ([1.0], [1.0], "low < high"), ([0.0], [np.inf], "finite")],
+)
+def test_box_rejects_bad_bounds(low: list[float], high: list[float], match: str) -> None:
+    with pytest.raises(ValueError, match=match):
+        Box(low, high)
+
+
+def test_state_round_trip_keeps_arrays_json_and_rng(tmp_path: Path) -> None:
+    rng = np.random.default_rng(7)
+    rng.random(3)
+    state = {
+        "rng": dict(rng.bit_generator.state),
+        "nested": {"a": np.arange(6).reshape(2, 3), "flag": True, "x": None},
+        "items": [np.zeros(2), 3, "s"],
+    }
+    save_state(tmp_path / "s.npz", state)
+    back = load_state(tmp_path / "s.npz")
+    np.testing.assert_array_equal(back["nested"]["a"], state["nested"]["a"])
+    assert back["nested"]["flag"] is True and back["nested"]["x"] is None
+    assert back["items"][1:] == [3, "s"]
+    other = np.random.default_rng(0)
+    other.bit_generator.state = back["rng"]
+    assert other.random() == rng.random()
+
+
+def test_savez_is_byte_reproducible_and_refuses_objects(tmp_path: Path) -> None:
+    arrays = {"b": np.linspace(0, 1, 7), "a": np.eye(3)}
+    atomic_savez(tmp_path / "1.npz", arrays)
+    time.sleep(1.1)  # zip timestamps have a 2 s resolution; np.savez would differ here
+    atomic_savez(tmp_path / "2.npz", arrays)
+    digest = [hashlib.sha256((tmp_path / f"{i}.npz").read_bytes()).hexdigest() for i in (1, 2)]
+    assert digest[0] == digest[1]
+    with pytest.raises(TypeError, match="object"):
+        atomic_savez(tmp_path / "3.npz", {"o": np.array([{}], dtype=object)})
+    assert not (tmp_path / "3.npz").exists()
+    assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
+
+
+def test_atomic_json_writes_whole_file(tmp_path: Path) -> None:
+    atomic_write_json(tmp_path / "d" / "x.json", {"v": np.float64(1.5), "n": np.int64(2)})
+    assert json.loads((tmp_path / "d" / "x.json").read_text()) == {"n": 2, "v": 1.5}
+
+
+@dataclass(frozen=True)
+class Inner:
+    rate: float = 0.5
+    count: int = 3
+
+    def __post_init__(self) -> None:
+        if self.rate < 0:
+            raise ValueError(f"rate must be >= 0, got {self.rate}")
+
+
+@dataclass(frozen=True)
+class Outer:
+    inner: Inner = field(default_factory=Inner)
+    name: str = "x"
+    pair: tuple[float, float] = (0.1, 0.2)
+
+
+def test_build_dataclass_nested_and_coerced() -> None:
+    got = build_dataclass(Outer, {"inner": {"rate": 1, "count": 4}, "pair": [1, 2]})
+    assert got == Outer(Inner(1.0, 4), "x", (1.0, 2.0))
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"bogus": 1}, r"^bogus: unknown parameter"),
+        ({"inner": {"count": 1.5}}, r"^inner.count: expected an integer, got 1.5"),
+        ({"inner": {"rate": -1.0}}, r"rate must be >= 0, got -1.0"),
+        ({"name": 3}, r"^name: expected a string"),
+        ({"pair": [1]}, r"^pair: expected 2 values"),
+    ],
+)
+def test_build_dataclass_errors_name_field_and_value(params: dict[str, object], message: str) -> None:
+    with pytest.raises(ConfigError, match=message):
+        build_dataclass(Outer, params)
+
+
+def test_parse_assignments_dotted_and_json_values() -> None:
+    got = parse_assignments(["learner_params.interest.g_max=50", "env=arm50", "x=[1, 2]"])
+    assert got == {"learner_params": {"interest": {"g_max": 50}}, "env": "arm50", "x": [1, 2]}
+    with pytest.raises(ConfigError, match="key=value"):
+        parse_assignments(["novalue"])
