@@ -105,7 +105,9 @@ def test_build_dataclass_nested_and_coerced() -> None:
         ({"pair": [1]}, r"^pair: expected 2 values"),
     ],
 )
-def test_build_dataclass_errors_name_field_and_value(params: dict[str, object], message: str) -> None:
+def test_build_dataclass_errors_name_field_and_value(
+    params: dict[str, object], message: str
+) -> None:
     with pytest.raises(ConfigError, match=message):
         build_dataclass(Outer, params)
 

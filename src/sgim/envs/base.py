@@ -61,7 +61,7 @@ class Environment(Protocol):
 
     @property
     def outcome_space(self) -> Box:
-        """The box of outcomes considered reachable (normalised units); task spaces derive from it."""
+        """The box of reachable outcomes (normalised units); task spaces derive from it."""
         ...
 
     @property
@@ -87,9 +87,7 @@ def check_actions(actions: ArrayLike, motor_space: Box) -> FloatArray:
     if a.ndim == 1:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != motor_space.dim:
-        raise ValueError(
-            f"actions must have shape (B, {motor_space.dim}), got {np.shape(actions)}"
-        )
+        raise ValueError(f"actions must have shape (B, {motor_space.dim}), got {np.shape(actions)}")
     finite = np.all(np.isfinite(a), axis=1)
     if not np.all(finite):
         row = int(np.argmin(finite))

@@ -1,0 +1,95 @@
+"""The learner protocol: ``ask`` for movements, ``tell`` their outcomes (DESIGN.md).
+
+A learner never calls the environment. ``ask(n_max)`` proposes ``1 <= B <= n_max`` movements that
+may be executed together (B > 1 only when they do not depend on each other's outcomes, e.g.
+random babbling or a block of imitations); ``tell`` receives their outcomes and returns the
+competence of each attempt (NaN where a movement had no goal).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import IntEnum
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sgim.envs.base import Outcomes
+from sgim.memory import Memory
+from sgim.spaces import FloatArray
+
+
+class Strategy(IntEnum):
+    """How a movement's action was produced (recorded per movement in ``trace.npz``)."""
+
+    RANDOM = 0  #: motor babbling, no goal
+    EXPLORE = 1  #: goal-directed exploration regime: a random action (SPEC §2)
+    EXPLOIT = 2  #: goal-directed exploitation regime: the inverse model (SPEC §2)
+    IMITATE = 3  #: a small variation of a demonstrated action (SPEC §4)
+
+
+@dataclass(frozen=True)
+class Demonstration:
+    """A teacher's example ``(a_demo, y_demo)`` (paper §4.3)."""
+
+    action: FloatArray
+    outcome: FloatArray
+    #: index in the teaching set it came from, -1 if none
+    source: int = -1
+
+
+@dataclass(frozen=True)
+class Proposal:
+    """``B`` movements to execute, with what the learner meant by each."""
+
+    actions: FloatArray  #: (B, n_a)
+    goals: FloatArray  #: (B, n_y), NaN rows for movements without a goal
+    strategy: NDArray[np.int8]  #: (B,) ``Strategy`` codes
+    goal_mode: NDArray[np.int8]  #: (B,) ``sgim.interest.GoalMode`` codes (0 = no goal selection)
+    #: demonstrations received just before these movements (they are not movements)
+    demonstrations: tuple[Demonstration, ...] = field(default=())
+
+    def __post_init__(self) -> None:
+        b = self.actions.shape[0]
+        if not (self.goals.shape[0] == self.strategy.shape[0] == self.goal_mode.shape[0] == b):
+            raise ValueError("proposal arrays disagree on the batch size")
+
+    def __len__(self) -> int:
+        return int(self.actions.shape[0])
+
+
+@runtime_checkable
+class Learner(Protocol):
+    """An ask/tell learner of an inverse model ``y -> a``."""
+
+    name: str
+    memory: Memory
+
+    def ask(self, n_max: int = 1) -> Proposal: ...
+
+    def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray: ...
+
+    def infer(self, goals: FloatArray) -> FloatArray:
+        """Exploitation only (no exploration, no learning): actions for ``(Q, n_y)`` goals."""
+        ...
+
+    def state(self) -> dict[str, Any]: ...
+
+    def load_state(self, state: dict[str, Any]) -> None: ...
+
+
+def no_goals(b: int, n_y: int) -> FloatArray:
+    return np.full((b, n_y), np.nan)
+
+
+def codes(value: int, b: int) -> NDArray[np.int8]:
+    return np.full(b, value, dtype=np.int8)
+
+
+def rng_state(rng: np.random.Generator) -> dict[str, Any]:
+    return dict(rng.bit_generator.state)
+
+
+def set_rng_state(rng: np.random.Generator, state: dict[str, Any]) -> None:
+    rng.bit_generator.state = state

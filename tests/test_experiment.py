@@ -1,0 +1,165 @@
+"""One run end to end: files on disk, determinism, resume, bad input, and learning works."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sgim.config import ConfigError
+from sgim.experiment import RunConfig, run
+
+SMALL = {"env": "arm3", "movements": 600, "eval_every": 200, "seed": 3}
+
+
+def _run(tmp: Path, name: str, **overrides: object) -> Path:
+    out = tmp / name
+    run(RunConfig.from_dict({**SMALL, **overrides}), out)
+    return out
+
+
+def test_run_directory_contents(tmp_path: Path) -> None:
+    out = _run(tmp_path, "a")
+    assert sorted(p.name for p in out.iterdir()) == [
+        "config.json",
+        "evaluation.csv",
+        "result.json",
+        "trace.npz",
+    ]
+    record = json.loads((out / "config.json").read_text())
+    assert record["config"]["seed"] == 3 and "numpy" in record["versions"]
+    with (out / "evaluation.csv").open() as fh:
+        rows = list(csv.DictReader(fh))
+    assert [int(r["movement"]) for r in rows] == [0, 200, 400, 600]
+    assert {"movement", "mean_error", "median_error", "coverage"} <= set(rows[0])
+    errors = [float(r["mean_error"]) for r in rows]
+    assert errors[-1] < errors[0]  # it learns something
+    with np.load(out / "trace.npz") as t:
+        assert t["actions"].shape == (600, 3) and t["outcomes"].shape == (600, 2)
+        assert t["goals"].shape == (600, 2) and t["competence"].shape == (600,)
+        assert set(np.unique(t["strategy"])) <= {1, 2}  # SAGG-RIAC explores or exploits
+        assert set(np.unique(t["goal_mode"])) == {1, 2, 3}
+        assert np.all(t["competence"] <= 0) and np.all(t["competence"] >= -1)
+
+
+def test_same_seed_same_bytes_other_seed_differs(tmp_path: Path) -> None:
+    a = (_run(tmp_path, "a") / "trace.npz").read_bytes()
+    b = (_run(tmp_path, "b") / "trace.npz").read_bytes()
+    c = (_run(tmp_path, "c", seed=4) / "trace.npz").read_bytes()
+    assert a == b
+    assert a != c
+
+
+class Interrupt(Exception):
+    pass
+
+
+@pytest.mark.parametrize("learner", ["sagg-riac", "random"])
+def test_resume_equals_uninterrupted(tmp_path: Path, learner: str) -> None:
+    whole = _run(tmp_path, "whole", learner=learner)
+    cfg = RunConfig.from_dict({**SMALL, "learner": learner})
+
+    def stop_after_300(done: int, total: int, ev: object) -> None:
+        if done >= 300:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        run(cfg, tmp_path / "cut", progress=stop_after_300)
+    assert (tmp_path / "cut" / "checkpoint.npz").is_file()
+    assert not (tmp_path / "cut" / "result.json").exists()
+    with pytest.raises(ConfigError, match="--resume"):
+        run(cfg, tmp_path / "cut")
+    run(cfg, tmp_path / "cut", resume=True)
+    for name in ("trace.npz", "evaluation.csv"):
+        assert (tmp_path / "cut" / name).read_bytes() == (whole / name).read_bytes()
+    assert not (tmp_path / "cut" / "checkpoint.npz").exists()
+
+
+def test_resume_refuses_a_different_config(tmp_path: Path) -> None:
+    _run(tmp_path, "a")
+    with pytest.raises(ConfigError, match="^seed: the run being resumed has 3"):
+        run(RunConfig.from_dict({**SMALL, "seed": 9}), tmp_path / "a", resume=True)
+
+
+def test_evaluation_does_not_change_the_run(tmp_path: Path) -> None:
+    often = _run(tmp_path, "often", eval_every=50)
+    rarely = _run(tmp_path, "rarely", eval_every=600)
+    with np.load(often / "trace.npz") as a, np.load(rarely / "trace.npz") as b:
+        for key in a.files:
+            np.testing.assert_array_equal(a[key], b[key])
+
+
+def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "sgim.cli", *args],
+        capture_output=True,
+        text=True,
+        cwd=cwd,
+        timeout=120,
+    )
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (["--learner", "nope"], "learner: unknown learner 'nope'"),
+        (["--movements", "-5"], "movements: must be >= 0, got -5"),
+        (["--set", "learner_params.eps_sim=3"], "eps_sim must be in [-1, 0], got 3.0"),
+        (["--set", "env_params.joints=0"], "joints must be a positive integer, got 0"),
+        (["--set", "learner_params.interest.g_max=many"], "interest.g_max: expected an integer"),
+        (["--env", "moon"], "unknown environment 'moon'"),
+        (["--task-space", "huge"], "task_space: invalid value 'huge'"),
+        (["--config", "bad.toml"], "malformed TOML"),
+    ],
+)
+def test_cli_bad_input_exits_2_with_one_line(tmp_path: Path, args: list[str], message: str) -> None:
+    (tmp_path / "bad.toml").write_text("movements = = 3\n")
+    res = _cli("run", "--out", "r", "--quiet", *args, cwd=tmp_path)
+    assert res.returncode == 2, res.stderr
+    assert message in res.stderr
+    assert "Traceback" not in res.stderr
+    assert len(res.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "r").exists()  # nothing half-written
+
+
+def test_cli_run_show_and_toml(tmp_path: Path) -> None:
+    (tmp_path / "c.toml").write_text(
+        'env = "arm3"\nmovements = 200\neval_every = 100\n[learner_params]\neps_sim = -0.1\n'
+    )
+    res = _cli("run", "--out", "r", "--config", "c.toml", "--seed", "1", "--quiet", cwd=tmp_path)
+    assert res.returncode == 0, res.stderr
+    record = json.loads((tmp_path / "r" / "config.json").read_text())["config"]
+    assert record["learner_params"] == {"eps_sim": -0.1} and record["seed"] == 1
+    shown = _cli("show", "r", cwd=tmp_path)
+    assert shown.returncode == 0 and "mean_error" in shown.stdout and "complete" in shown.stdout
+    again = _cli("run", "--out", "r", "--config", "c.toml", "--seed", "1", "--quiet", cwd=tmp_path)
+    assert again.returncode == 2 and "already holds a run" in again.stderr
+    assert _cli("show", "nowhere", cwd=tmp_path).returncode == 2
+
+
+def _final_error(tmp: Path, learner: str, seed: int) -> float:
+    cfg = RunConfig.from_dict(
+        {
+            "env": "arm50",
+            "learner": learner,
+            "movements": 3000,
+            "eval_every": 3000,
+            "seed": seed,
+            "task_space_scale": 2.0,  # the goal box is 4x the reachable area
+        }
+    )
+    return float(run(cfg, tmp / f"{learner}-{seed}")["final"]["mean_error"])
+
+
+def test_sagg_riac_beats_random_on_the_50_joint_arm(tmp_path: Path) -> None:
+    seeds = range(5)
+    sagg = np.array([_final_error(tmp_path, "sagg-riac", s) for s in seeds])
+    rand = np.array([_final_error(tmp_path, "random", s) for s in seeds])
+    # every seed, and on average by at least half (measured: 0.107 vs 0.34)
+    assert np.all(sagg < rand), (sagg, rand)
+    assert sagg.mean() < 0.5 * rand.mean(), (sagg.mean(), rand.mean())
