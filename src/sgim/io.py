@@ -21,6 +21,8 @@ import numpy as np
 
 State = dict[str, Any]
 _JSON_KEY = "__json__"
+_UMASK = os.umask(0)
+os.umask(_UMASK)
 _SEP = "/"
 
 
@@ -30,6 +32,7 @@ def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     try:
+        os.chmod(tmp, 0o666 & ~_UMASK)  # mkstemp makes 0600 files; give the usual permissions
         with os.fdopen(fd, "wb") as fh:
             fh.write(data)
             fh.flush()

@@ -7,10 +7,18 @@ from typing import Any
 from sgim.envs.arm import ARM_PRESETS, PlanarArm
 from sgim.envs.base import Environment, Outcomes, Status, check_actions
 
-__all__ = ["ENV_NAMES", "Environment", "Outcomes", "PlanarArm", "Status", "check_actions", "make_env"]
+__all__ = [
+    "ENV_NAMES",
+    "Environment",
+    "Outcomes",
+    "PlanarArm",
+    "Status",
+    "check_actions",
+    "make_env",
+]
 
 #: names accepted by ``make_env`` (``arm`` is the 7-joint preset)
-ENV_NAMES = ("arm", *ARM_PRESETS, "fishing")
+ENV_NAMES = ("arm", *ARM_PRESETS, "fishing", "rare")
 
 
 def make_env(name: str, **params: Any) -> Environment:
@@ -22,6 +30,10 @@ def make_env(name: str, **params: Any) -> Environment:
         from sgim.envs.fishing import FishingRod
 
         return _construct(FishingRod, name, {}, params)
+    if name == "rare":
+        from sgim.envs.rare import RareRegion
+
+        return _construct(RareRegion, name, {}, params)
     if name == "arm":
         return _construct(PlanarArm, name, dict(ARM_PRESETS["arm7"]), params)
     if name in ARM_PRESETS:

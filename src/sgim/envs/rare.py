@@ -1,0 +1,127 @@
+"""A cheap analytic environment with an outcome region reached only by rare actions (tests, docs).
+
+It reproduces in a few microseconds per movement the feature of the fishing experiment that
+SGIM-D is about (paper §5.5: an isolated region "corresponds to a tiny subspace in the parameters
+space"). Actions ``a ∈ A = [-1, 1]^n`` (``n = dims``, default 5); outcome ``y ∈ R^2``:
+
+- **rare box** ``R``: the first ``rare_dims`` coordinates all in ``[1 - rare_side, 1]``
+  (probability ``(rare_side / 2)^rare_dims`` under uniform babbling: ``4.2e-4`` by default). There
+
+      y = rare_centre + rare_half * (a_{r}, a_{r+1})          (r = rare_dims)
+
+  a square of side ``2 * rare_half`` around ``rare_centre = (-0.55, -0.35)``, isolated from
+- **the main region** elsewhere:
+
+      y = (0.45 + 0.45 * tanh(1.2 * w0·a), 0.45 * tanh(1.2 * w1·a)),
+      w0 = (1, ..., 1) / sqrt(n),  w1 = (1, -1, 1, ...) / sqrt(n)
+
+  whose random-action outcomes concentrate around the "natural" point ``(0.45, 0)``, the outcome of
+  the rest posture ``a = 0``.
+
+Gaussian noise of standard deviation ``noise`` is added to each outcome coordinate.
+``sample_reachable`` draws actions covering both regions (an oracle for building the sets).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sgim.envs.base import Outcomes, Status, check_actions
+from sgim.spaces import Box, FloatArray
+
+RARE_CENTRE = (-0.55, -0.35)
+
+
+@dataclass
+class RareRegion:
+    """The analytic map of the module docstring."""
+
+    dims: int = 5
+    rare_dims: int = 3
+    rare_side: float = 0.15
+    rare_half: float = 0.15
+    noise: float = 0.01
+    name: str = "rare"
+    _w: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if int(self.dims) != self.dims or int(self.rare_dims) != self.rare_dims:
+            raise ValueError(
+                f"dims and rare_dims must be integers, got {self.dims}, {self.rare_dims}"
+            )
+        self.dims, self.rare_dims = int(self.dims), int(self.rare_dims)
+        if self.rare_dims < 1 or self.dims < self.rare_dims + 2:
+            raise ValueError(
+                f"need rare_dims >= 1 and dims >= rare_dims + 2, got dims={self.dims}, "
+                f"rare_dims={self.rare_dims}"
+            )
+        if not 0.0 < self.rare_side <= 2.0:
+            raise ValueError(f"rare_side must be in (0, 2], got {self.rare_side}")
+        if not 0.0 < self.rare_half <= 0.2:
+            raise ValueError(f"rare_half must be in (0, 0.2], got {self.rare_half}")
+        if not self.noise >= 0.0:
+            raise ValueError(f"noise must be >= 0, got {self.noise}")
+        sign = np.where(np.arange(self.dims) % 2 == 0, 1.0, -1.0)
+        self._w = np.stack([np.ones(self.dims), sign]) / np.sqrt(self.dims)
+
+    @property
+    def motor_space(self) -> Box:
+        return Box.cube(self.dims)
+
+    @property
+    def outcome_space(self) -> Box:
+        return Box.cube(2)
+
+    @property
+    def rest_outcome(self) -> FloatArray:
+        return np.array([0.45, 0.0])
+
+    @property
+    def rare_box(self) -> Box:
+        """The region of ``A`` that maps to the isolated outcome square."""
+        low = -np.ones(self.dims)
+        low[: self.rare_dims] = 1.0 - self.rare_side
+        return Box(low, np.ones(self.dims))
+
+    @property
+    def rare_outcomes(self) -> Box:
+        """The isolated outcome square (noise-free)."""
+        c = np.asarray(RARE_CENTRE)
+        return Box(c - self.rare_half, c + self.rare_half)
+
+    def in_rare(self, actions: ArrayLike) -> NDArray[np.bool_]:
+        a = np.atleast_2d(np.asarray(actions, dtype=float))
+        return np.all(a[:, : self.rare_dims] >= 1.0 - self.rare_side, axis=1)
+
+    def forward(self, actions: ArrayLike) -> FloatArray:
+        """Noise-free outcomes of ``(B, dims)`` actions."""
+        a = np.atleast_2d(np.asarray(actions, dtype=float))
+        m = np.tanh(1.2 * a @ self._w.T)
+        main = np.stack([0.45 + 0.45 * m[:, 0], 0.45 * m[:, 1]], axis=1)
+        r = self.rare_dims
+        rare = np.asarray(RARE_CENTRE) + self.rare_half * a[:, r : r + 2]
+        return np.where(self.in_rare(a)[:, None], rare, main)
+
+    def execute(self, actions: ArrayLike, rng: np.random.Generator) -> Outcomes:
+        a = check_actions(actions, self.motor_space)
+        y = self.forward(a)
+        if self.noise > 0:
+            y = y + rng.normal(0.0, self.noise, size=y.shape)
+        return Outcomes(y, np.full(len(y), Status.OK, dtype=np.int8))
+
+    def sample_reachable(self, n: int, rng: np.random.Generator) -> FloatArray:
+        """``n`` actions, half uniform in ``A`` and half uniform in the rare box (oracle)."""
+        k = n // 2
+        return np.concatenate([self.motor_space.sample(rng, n - k), self.rare_box.sample(rng, k)])
+
+    def params(self) -> dict[str, object]:
+        return {
+            "dims": self.dims,
+            "rare_dims": self.rare_dims,
+            "rare_side": self.rare_side,
+            "rare_half": self.rare_half,
+            "noise": self.noise,
+        }

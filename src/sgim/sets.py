@@ -1,0 +1,718 @@
+"""Benchmark and teaching sets over the apparent reachable space (SPEC §5, paper §5.4).
+
+The apparent reachable space is a cloud of outcomes actually reached (paper: ~70 000 points from
+several random and SAGG-RIAC runs; ``pool_reachable``). The benchmark set is a ``26 x 16`` grid
+over the cloud's bounding box with one point drawn uniformly inside each occupied cell (paper: 129
+points; ``build_benchmark``). The teaching set is one reproducible demonstration per occupied cell
+of a coarser grid (paper: 27; ``build_teaching``). ``build_sets`` does all three; ``sgim sets
+build`` (``sgim.cli_sets``) writes them; the shipped sets live in ``sgim/data/<env>/``.
+"""
+
+from __future__ import annotations
+
+import json
+import multiprocessing
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+from importlib import resources
+from importlib.resources.abc import Traversable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sgim.envs.base import Environment
+from sgim.io import atomic_savez, atomic_write_json
+from sgim.spaces import Box, FloatArray
+
+IntArray = NDArray[np.int64]
+
+#: paper §5.4: grid of the benchmark set
+BENCHMARK_GRID = (26, 16)
+#: seed of the shipped/derived default benchmark sets (fixed so every run uses the same goals)
+DEFAULT_SET_SEED = 2011
+
+
+@dataclass(frozen=True, eq=False)
+class GridCells:
+    """A regular grid of ``shape`` cells over ``box``."""
+
+    box: Box
+    shape: tuple[int, ...]
+
+    def index(self, points: ArrayLike) -> IntArray:
+        """Flat cell index of each point, ``-1`` outside the box."""
+        p = np.atleast_2d(np.asarray(points, dtype=float))
+        shape = np.asarray(self.shape)
+        rel = (p - self.box.low) / self.box.size
+        ij = np.floor(rel * shape).astype(np.int64)
+        ij = np.where(rel == 1.0, shape - 1, ij)  # the upper faces belong to the last cell
+        inside = np.all((ij >= 0) & (ij < shape), axis=1) & np.all(np.isfinite(p), axis=1)
+        flat = np.ravel_multi_index(tuple(np.clip(ij, 0, shape - 1).T), self.shape)
+        return np.where(inside, flat, -1).astype(np.int64)
+
+    def cell_box(self, flat: int) -> Box:
+        ij = np.array(np.unravel_index(flat, self.shape), dtype=float)
+        step = self.box.size / np.asarray(self.shape)
+        low = self.box.low + ij * step
+        return Box(low, low + step)
+
+
+@dataclass(frozen=True, eq=False)
+class BenchmarkSet:
+    """Test goals, one per occupied grid cell, and the grid they came from."""
+
+    goals: FloatArray
+    grid: GridCells
+    provenance: str = ""
+
+    @property
+    def cells(self) -> IntArray:
+        """The occupied cells (one per goal)."""
+        return self.grid.index(self.goals)
+
+    def coverage(self, outcomes: ArrayLike) -> float:
+        """Fraction of occupied benchmark cells holding at least one of ``outcomes`` (SPEC §6)."""
+        occupied = np.unique(self.cells)
+        if len(occupied) == 0:
+            return 0.0
+        y = np.asarray(outcomes, dtype=float)
+        if y.size == 0:
+            return 0.0
+        reached = np.unique(self.grid.index(y))
+        return float(np.isin(occupied, reached).mean())
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "goals": self.goals.tolist(),
+            "grid": {"box": self.grid.box.to_json(), "shape": list(self.grid.shape)},
+            "provenance": self.provenance,
+        }
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> BenchmarkSet:
+        try:
+            goals = np.asarray(d["goals"], dtype=float)
+            grid = GridCells(
+                Box.from_json(d["grid"]["box"]), tuple(int(s) for s in d["grid"]["shape"])
+            )
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"benchmark set: malformed file ({exc})") from None
+        if goals.ndim != 2 or goals.shape[1] != grid.box.dim or not np.all(np.isfinite(goals)):
+            raise ValueError(f"benchmark set: goals must be finite, shape (N, {grid.box.dim})")
+        return cls(goals, grid, str(d.get("provenance", "")))
+
+    def save(self, path: str | Path) -> None:
+        atomic_write_json(path, self.to_json())
+
+    @classmethod
+    def load(cls, path: str | Path) -> BenchmarkSet:
+        with Path(path).open() as fh:
+            return cls.from_json(json.load(fh))
+
+
+def build_benchmark(
+    points: ArrayLike,
+    rng: np.random.Generator,
+    *,
+    shape: tuple[int, ...] = BENCHMARK_GRID,
+    provenance: str = "",
+) -> BenchmarkSet:
+    """SPEC §5: grid over the bounding box of ``points``; a uniform point in each occupied cell."""
+    p = np.asarray(points, dtype=float)
+    p = p[np.all(np.isfinite(p), axis=1)]
+    if len(p) < 2:
+        raise ValueError("benchmark set: need at least 2 finite reached points")
+    grid = GridCells(Box(p.min(axis=0), p.max(axis=0)), shape)
+    occupied = np.unique(grid.index(p))
+    goals = np.array([grid.cell_box(int(c)).sample(rng) for c in occupied if c >= 0])
+    return BenchmarkSet(goals, grid, provenance)
+
+
+#: paper §5.4: a coarser grid for the teaching set (each teaching cell is 2 x 2 benchmark cells)
+TEACHING_GRID = (13, 8)
+#: SPEC §5: executions of each candidate demonstration
+TEACHING_REPEATS = 10
+#: most candidate actions tried per teaching cell (a random subset of those known)
+TEACHING_CANDIDATES = 20
+#: default pool of the apparent reachable space (paper: ~70 000 points)
+POOL_RANDOM_RUNS = 4
+POOL_SAGG_RUNS = 4
+POOL_MOVEMENTS = 5000
+#: files written by ``write_sets`` (and shipped in ``sgim/data/<env>/``)
+BENCHMARK_FILE = "benchmark.json"
+TEACHING_FILE = "teaching.json"
+REACHABLE_FILE = "reachable.npz"
+PROVENANCE_FILE = "provenance.json"
+
+
+@dataclass(frozen=True, eq=False)
+class TeachingSet:
+    """One demonstration ``(a_demo, y_demo)`` per occupied teaching cell (SPEC §5, paper §5.4).
+
+    ``y_demo`` is the mean outcome of ``a_demo`` over ``repeats`` executions and ``variance`` the
+    summed per-dimension variance of those outcomes. ``radius`` is the half-diagonal of a teaching
+    cell: the learner has "reached" demonstration ``i`` when one of its outcomes lies within
+    ``radius`` of ``y_demo`` (SPEC §4).
+    """
+
+    actions: FloatArray
+    outcomes: FloatArray
+    cells: IntArray
+    grid: GridCells
+    variance: FloatArray
+    provenance: str = ""
+
+    def __post_init__(self) -> None:
+        n = self.actions.shape[0]
+        if self.actions.ndim != 2 or self.outcomes.ndim != 2 or n == 0:
+            raise ValueError("teaching set: actions and outcomes must be non-empty 2-D arrays")
+        if not (self.outcomes.shape[0] == self.cells.shape[0] == self.variance.shape[0] == n):
+            raise ValueError("teaching set: actions, outcomes, cells, variance differ in length")
+        if self.outcomes.shape[1] != self.grid.box.dim:
+            raise ValueError(
+                f"teaching set: outcomes have {self.outcomes.shape[1]} dimensions, "
+                f"the grid {self.grid.box.dim}"
+            )
+
+    def __len__(self) -> int:
+        return int(self.actions.shape[0])
+
+    @property
+    def cell_half_diagonal(self) -> float:
+        """``|cell size| / 2``: the reach tolerance of every demonstration."""
+        return float(np.linalg.norm(self.grid.box.size / np.asarray(self.grid.shape)) / 2.0)
+
+    @property
+    def radius(self) -> FloatArray:
+        """Per demonstration, the distance within which it counts as reached."""
+        return np.full(len(self), self.cell_half_diagonal)
+
+    def to_json(self) -> dict[str, Any]:
+        demos = [
+            {
+                "action": self.actions[i].tolist(),
+                "outcome": self.outcomes[i].tolist(),
+                "cell": int(self.cells[i]),
+                "variance": float(self.variance[i]),
+            }
+            for i in range(len(self))
+        ]
+        return {
+            "demonstrations": demos,
+            "grid": {"box": self.grid.box.to_json(), "shape": list(self.grid.shape)},
+            "provenance": self.provenance,
+        }
+
+    @classmethod
+    def from_json(cls, d: dict[str, Any]) -> TeachingSet:
+        try:
+            grid = GridCells(
+                Box.from_json(d["grid"]["box"]), tuple(int(s) for s in d["grid"]["shape"])
+            )
+            demos = d["demonstrations"]
+            actions = np.asarray([x["action"] for x in demos], dtype=float)
+            outcomes = np.asarray([x["outcome"] for x in demos], dtype=float)
+            cells = np.asarray([int(x["cell"]) for x in demos], dtype=np.int64)
+            variance = np.asarray([float(x["variance"]) for x in demos], dtype=float)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(
+                f"teaching set: malformed file ({type(exc).__name__}: {exc})"
+            ) from None
+        if actions.ndim != 2 or outcomes.ndim != 2 or len(actions) == 0:
+            raise ValueError("teaching set: need a non-empty list of demonstrations")
+        for name, arr in (("action", actions), ("outcome", outcomes), ("variance", variance)):
+            bad = ~np.all(np.isfinite(arr.reshape(len(arr), -1)), axis=1)
+            if np.any(bad):
+                raise ValueError(
+                    f"teaching set: demonstration {int(np.argmax(bad))}: {name} not finite"
+                )
+        return cls(actions, outcomes, cells, grid, variance, str(d.get("provenance", "")))
+
+    def save(self, path: str | Path) -> None:
+        atomic_write_json(path, self.to_json())
+
+    @classmethod
+    def load(cls, path: str | Path) -> TeachingSet:
+        with Path(path).open() as fh:
+            return cls.from_json(json.load(fh))
+
+
+def build_teaching(
+    env: Environment,
+    actions: ArrayLike,
+    outcomes: ArrayLike,
+    rng: np.random.Generator,
+    *,
+    box: Box,
+    shape: tuple[int, ...] = TEACHING_GRID,
+    repeats: int = TEACHING_REPEATS,
+    max_candidates: int = TEACHING_CANDIDATES,
+    max_std: float | None = None,
+    provenance: str = "",
+    chunk: int = 4096,
+) -> TeachingSet:
+    """SPEC §5: per occupied cell of ``GridCells(box, shape)``, the most reproducible known action.
+
+    Candidates of a cell: the known actions whose outcome falls in it (a uniform random subset of
+    at most ``max_candidates``). Each is executed ``repeats`` times; a candidate with any failed
+    execution (status not OK) is dropped. Kept: among candidates whose mean outcome stays in the
+    cell, the one of least ``var = Σ_d Var(y_d)``; if no mean stays in the cell, the least
+    ``var`` overall. ``y_demo`` = its mean outcome. A candidate whose outcome spread
+    ``sqrt(var)`` exceeds ``max_std`` (default: the cell's half-diagonal) is dropped too: it does
+    not reliably land in its cell, so it teaches nothing about it. Cells without a valid
+    candidate are skipped.
+    """
+    a = np.asarray(actions, dtype=float)
+    y = np.asarray(outcomes, dtype=float)
+    if a.ndim != 2 or y.ndim != 2 or len(a) != len(y):
+        raise ValueError(f"actions {a.shape} and outcomes {y.shape} must be (N, n_a), (N, n_y)")
+    if repeats < 2:
+        raise ValueError(f"repeats must be >= 2 (a variance needs two executions), got {repeats}")
+    if max_candidates < 1:
+        raise ValueError(f"max_candidates must be >= 1, got {max_candidates}")
+    grid = GridCells(box, shape)
+    if max_std is None:
+        max_std = float(np.linalg.norm(box.size / np.asarray(shape, dtype=float)) / 2.0)
+    if not max_std > 0:
+        raise ValueError(f"max_std must be > 0, got {max_std}")
+    cell = grid.index(y)
+    occupied = np.unique(cell[cell >= 0])
+    chosen: list[IntArray] = []
+    for c in occupied:
+        idx = np.flatnonzero(cell == c)
+        chosen.append(rng.permutation(idx)[:max_candidates])
+    if not chosen:
+        raise ValueError("teaching set: no known outcome falls inside the grid")
+    cand = np.concatenate(chosen)
+    owner = np.concatenate([np.full(len(ix), c) for ix, c in zip(chosen, occupied, strict=True)])
+    cand_actions = env.motor_space.clip(a[cand])
+    rep = np.repeat(cand_actions, repeats, axis=0)
+    ys, oks = [], []
+    for s in range(0, len(rep), chunk):
+        res = env.execute(rep[s : s + chunk], rng)
+        ys.append(res.outcomes)
+        oks.append(res.ok)
+    ry = np.concatenate(ys).reshape(len(cand), repeats, -1)
+    mean = ry.mean(axis=1)
+    var = ry.var(axis=1).sum(axis=1)
+    ok = np.concatenate(oks).reshape(len(cand), repeats).all(axis=1) & (np.sqrt(var) <= max_std)
+    in_cell = grid.index(mean) == owner
+    keep: list[int] = []
+    for c in occupied:
+        mine = np.flatnonzero((owner == c) & ok)
+        if len(mine) == 0:
+            continue
+        pref = mine[in_cell[mine]] if np.any(in_cell[mine]) else mine
+        keep.append(int(pref[np.argmin(var[pref])]))
+    if not keep:
+        raise ValueError("teaching set: every candidate failed or was too variable")
+    k = np.asarray(keep)
+    return TeachingSet(
+        cand_actions[k], mean[k], owner[k].astype(np.int64), grid, var[k], provenance
+    )
+
+
+@dataclass(frozen=True, eq=False)
+class ReachablePool:
+    """Pooled reached outcomes (the apparent reachable space) and the actions that reached them.
+
+    ``source[i]`` indexes ``labels``: which run (or the oracle) produced point ``i``.
+    """
+
+    actions: FloatArray
+    outcomes: FloatArray
+    source: IntArray
+    labels: tuple[str, ...]
+
+    def __len__(self) -> int:
+        return int(self.outcomes.shape[0])
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        return {
+            "actions": self.actions,
+            "outcomes": self.outcomes,
+            "source": self.source,
+            "labels": np.array(self.labels, dtype=str),
+        }
+
+    def save(self, path: str | Path) -> None:
+        atomic_savez(path, self.arrays())
+
+    @classmethod
+    def load(cls, path: str | Path) -> ReachablePool:
+        with np.load(path, allow_pickle=False) as z:
+            n_y = z["outcomes"].shape[1]
+            actions = z["actions"] if "actions" in z.files else np.zeros((len(z["outcomes"]), 0))
+            return cls(
+                np.asarray(actions, dtype=float),
+                np.asarray(z["outcomes"], dtype=float).reshape(-1, n_y),
+                np.asarray(z["source"], dtype=np.int64),
+                tuple(str(s) for s in z["labels"]),
+            )
+
+
+def children(seed: np.random.SeedSequence, n: int) -> list[np.random.SeedSequence]:
+    """``seed.spawn(n)`` of a fresh ``seed``, without changing ``seed`` (a pure function)."""
+    return [
+        np.random.SeedSequence(
+            seed.entropy, spawn_key=(*seed.spawn_key, i), pool_size=seed.pool_size
+        )
+        for i in range(n)
+    ]
+
+
+def run_learner_outcomes(
+    env: Environment,
+    learner: str,
+    movements: int,
+    seed: np.random.SeedSequence,
+    *,
+    batch: int = 64,
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
+    """Actions, outcomes and OK flags of one ``learner`` run of ``movements`` on ``env``.
+
+    The task space is the environment's outcome box (SPEC §8 "small"); the learner's and the
+    environment's generators are spawned from ``seed``.
+    """
+    from sgim.learners import LearnerContext, make_learner
+
+    learner_ss, env_ss = children(seed, 2)
+    context = LearnerContext(
+        motor_space=env.motor_space,
+        task_space=env.outcome_space,
+        rest_outcome=env.rest_outcome,
+        rng=np.random.default_rng(learner_ss),
+    )
+    model = make_learner(learner, context)
+    env_rng = np.random.default_rng(env_ss)
+    acts, ys, oks = [], [], []
+    done = 0
+    while done < movements:
+        proposal = model.ask(min(batch, movements - done))
+        res = env.execute(proposal.actions, env_rng)
+        model.tell(proposal, res)
+        acts.append(proposal.actions)
+        ys.append(res.outcomes)
+        oks.append(res.ok)
+        done += len(proposal)
+    n_a, n_y = env.motor_space.dim, env.outcome_space.dim
+    return (
+        np.concatenate([np.zeros((0, n_a)), *acts]),
+        np.concatenate([np.zeros((0, n_y)), *ys]),
+        np.concatenate([np.zeros(0, dtype=bool), *oks]),
+    )
+
+
+def _pool_job(
+    env_name: str,
+    env_params: dict[str, Any],
+    learner: str,
+    movements: int,
+    seed: np.random.SeedSequence,
+) -> tuple[FloatArray, FloatArray, NDArray[np.bool_], float]:
+    from sgim.envs import make_env
+
+    t0 = time.perf_counter()
+    env = make_env(env_name, **env_params)
+    a, y, ok = run_learner_outcomes(env, learner, movements, seed)
+    return a, y, ok, time.perf_counter() - t0
+
+
+def pool_reachable(
+    env_name: str,
+    seed: np.random.SeedSequence,
+    *,
+    env_params: dict[str, Any] | None = None,
+    random_runs: int = POOL_RANDOM_RUNS,
+    sagg_runs: int = POOL_SAGG_RUNS,
+    movements: int = POOL_MOVEMENTS,
+    oracle_points: int = 0,
+    workers: int = 1,
+    log: Callable[[str], None] | None = None,
+) -> tuple[ReachablePool, dict[str, float]]:
+    """The apparent reachable space (SPEC §5): outcomes (status OK) of pooled runs.
+
+    ``random_runs`` random-babbling and ``sagg_runs`` SAGG-RIAC runs of ``movements`` each, plus
+    ``oracle_points`` outcomes of ``env.sample_reachable`` actions (only for purpose-built
+    environments that know their reachable space, e.g. ``rare``). Run ``i`` uses
+    ``children(seed, n)[i]``, so the pool depends on ``seed`` only (not on ``workers``).
+    Returns the pool and the wall time of each run.
+    """
+    from sgim.envs import make_env
+
+    params = dict(env_params or {})
+    for name, v in (
+        ("random_runs", random_runs),
+        ("sagg_runs", sagg_runs),
+        ("movements", movements),
+        ("oracle_points", oracle_points),
+    ):
+        if v < 0:
+            raise ValueError(f"{name} must be >= 0, got {v}")
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    jobs = ["random"] * random_runs + ["sagg-riac"] * sagg_runs
+    seeds = children(seed, len(jobs) + 1)
+    env = make_env(env_name, **params)
+    results: list[tuple[FloatArray, FloatArray, NDArray[np.bool_], float]] = []
+    if workers == 1 or len(jobs) <= 1:
+        for i, job in enumerate(jobs):
+            results.append(_pool_job(env_name, params, job, movements, seeds[i]))
+            if log is not None:
+                log(f"run {i + 1}/{len(jobs)} ({job}) done in {results[-1][3]:.1f} s")
+    else:
+        ctx = multiprocessing.get_context("spawn")
+        with ProcessPoolExecutor(max_workers=workers, mp_context=ctx) as pool:
+            futures = [
+                pool.submit(_pool_job, env_name, params, job, movements, seeds[i])
+                for i, job in enumerate(jobs)
+            ]
+            for i, fut in enumerate(futures):
+                results.append(fut.result())
+                if log is not None:
+                    log(f"run {i + 1}/{len(jobs)} ({jobs[i]}) done in {results[-1][3]:.1f} s")
+    labels = list(jobs)
+    acts = [r[0][r[2]] for r in results]
+    ys = [r[1][r[2]] for r in results]
+    src = [np.full(int(r[2].sum()), i, dtype=np.int64) for i, r in enumerate(results)]
+    times = {f"run{i}_{job}": r[3] for i, (job, r) in enumerate(zip(jobs, results, strict=True))}
+    if oracle_points > 0:
+        sampler = getattr(env, "sample_reachable", None)
+        if sampler is None:
+            raise ValueError(
+                f"oracle_points: environment {env_name!r} has no sample_reachable; use 0"
+            )
+        t0 = time.perf_counter()
+        rng = np.random.default_rng(seeds[-1])
+        oa = np.asarray(sampler(oracle_points, rng), dtype=float)
+        res = env.execute(oa, rng)
+        acts.append(oa[res.ok])
+        ys.append(res.outcomes[res.ok])
+        src.append(np.full(int(res.ok.sum()), len(labels), dtype=np.int64))
+        labels.append("oracle")
+        times["oracle"] = time.perf_counter() - t0
+    n_a, n_y = env.motor_space.dim, env.outcome_space.dim
+    pool_ = ReachablePool(
+        np.concatenate([np.zeros((0, n_a)), *acts]),
+        np.concatenate([np.zeros((0, n_y)), *ys]),
+        np.concatenate([np.zeros(0, dtype=np.int64), *src]),
+        tuple(labels),
+    )
+    return pool_, times
+
+
+@dataclass(frozen=True, eq=False)
+class BuiltSets:
+    """What ``build_sets`` produces."""
+
+    benchmark: BenchmarkSet
+    teaching: TeachingSet
+    pool: ReachablePool
+    provenance: dict[str, Any]
+
+
+def build_sets(
+    env_name: str,
+    *,
+    seed: int,
+    env_params: dict[str, Any] | None = None,
+    random_runs: int = POOL_RANDOM_RUNS,
+    sagg_runs: int = POOL_SAGG_RUNS,
+    movements: int = POOL_MOVEMENTS,
+    oracle_points: int = 0,
+    repeats: int = TEACHING_REPEATS,
+    max_candidates: int = TEACHING_CANDIDATES,
+    benchmark_grid: tuple[int, ...] = BENCHMARK_GRID,
+    teaching_grid: tuple[int, ...] = TEACHING_GRID,
+    workers: int = 1,
+    command: str = "",
+    log: Callable[[str], None] | None = None,
+) -> BuiltSets:
+    """SPEC §5 end to end: pool, benchmark set, teaching set, provenance (deterministic in seed).
+
+    ``SeedSequence(seed).spawn(3)`` seeds the pool, the benchmark draw and the teaching-set
+    executions. Both grids span the bounding box of the pooled outcomes.
+    """
+    from sgim.envs import make_env
+
+    if seed < 0:
+        raise ValueError(f"seed must be >= 0, got {seed}")
+    params = dict(env_params or {})
+    env = make_env(env_name, **params)
+    pool_ss, bench_ss, teach_ss = np.random.SeedSequence(seed).spawn(3)
+    t0 = time.perf_counter()
+    pool_, times = pool_reachable(
+        env_name,
+        pool_ss,
+        env_params=params,
+        random_runs=random_runs,
+        sagg_runs=sagg_runs,
+        movements=movements,
+        oracle_points=oracle_points,
+        workers=workers,
+        log=log,
+    )
+    t_pool = time.perf_counter() - t0
+    if len(pool_) < 2:
+        raise ValueError("the pooled runs reached fewer than 2 outcomes; add runs or movements")
+    desc = command or f"build_sets({env_name!r}, seed={seed})"
+    benchmark = build_benchmark(
+        pool_.outcomes,
+        np.random.default_rng(bench_ss),
+        shape=benchmark_grid,
+        provenance=f"{desc}; {len(pool_)} pooled outcomes",
+    )
+    if log is not None:
+        log(f"benchmark set: {len(benchmark.goals)} goals; building the teaching set")
+    t1 = time.perf_counter()
+    teaching = build_teaching(
+        env,
+        pool_.actions,
+        pool_.outcomes,
+        np.random.default_rng(teach_ss),
+        box=benchmark.grid.box,
+        shape=teaching_grid,
+        repeats=repeats,
+        max_candidates=max_candidates,
+        provenance=f"{desc}; repeats {repeats}",
+    )
+    t_teach = time.perf_counter() - t1
+    provenance = {
+        "command": command,
+        "seed": seed,
+        "env": env_name,
+        "env_params": env.params(),
+        "random_runs": random_runs,
+        "sagg_runs": sagg_runs,
+        "movements": movements,
+        "oracle_points": oracle_points,
+        "repeats": repeats,
+        "max_candidates": max_candidates,
+        "max_std": "teaching cell half-diagonal",
+        "benchmark_grid": list(benchmark_grid),
+        "teaching_grid": list(teaching_grid),
+        "pool_points": len(pool_),
+        "pool_points_per_source": {
+            f"{i}:{lab}": int(np.sum(pool_.source == i)) for i, lab in enumerate(pool_.labels)
+        },
+        "benchmark_goals": int(len(benchmark.goals)),
+        "teaching_demonstrations": len(teaching),
+        "teaching_executions": _candidate_count(teaching.grid, pool_.outcomes, max_candidates)
+        * repeats,
+        "wall_s": {"pool": t_pool, "teaching": t_teach, **times},
+        "box": benchmark.grid.box.to_json(),
+        "versions": _versions(),
+        "git_revision": _git_revision(),
+    }
+    return BuiltSets(benchmark, teaching, pool_, provenance)
+
+
+def _candidate_count(grid: GridCells, outcomes: FloatArray, max_candidates: int) -> int:
+    cell = grid.index(outcomes)
+    _, counts = np.unique(cell[cell >= 0], return_counts=True)
+    return int(np.minimum(counts, max_candidates).sum())
+
+
+def write_sets(out: str | Path, built: BuiltSets, *, actions: bool = True) -> list[Path]:
+    """Write ``benchmark.json``, ``teaching.json``, ``reachable.npz``, ``provenance.json``.
+
+    ``actions=False`` leaves the pool's actions out of ``reachable.npz`` (smaller shipped data).
+    """
+    d = Path(out)
+    d.mkdir(parents=True, exist_ok=True)
+    built.benchmark.save(d / BENCHMARK_FILE)
+    built.teaching.save(d / TEACHING_FILE)
+    arrays = built.pool.arrays()
+    if not actions:
+        del arrays["actions"]
+    atomic_savez(d / REACHABLE_FILE, arrays)
+    atomic_write_json(d / PROVENANCE_FILE, built.provenance)
+    return [d / f for f in (BENCHMARK_FILE, TEACHING_FILE, REACHABLE_FILE, PROVENANCE_FILE)]
+
+
+def _git_revision() -> str | None:
+    from sgim.experiment import _git_revision as revision
+
+    return revision()
+
+
+def _versions() -> dict[str, str]:
+    import platform
+
+    import scipy
+
+    from sgim import __version__
+
+    return {
+        "sgim": __version__,
+        "python": platform.python_version(),
+        "numpy": np.__version__,
+        "scipy": scipy.__version__,
+    }
+
+
+def random_amplitude_babbling(
+    env: Environment, n: int, rng: np.random.Generator
+) -> tuple[FloatArray, FloatArray]:
+    """Actions ``a = c + s (u - c)`` (``u`` uniform in ``A``, ``s ~ U(0, 1)``, ``c`` the centre of
+    ``A``) and their outcomes, status OK only."""
+    u = env.motor_space.sample(rng, n)
+    s = rng.uniform(0.0, 1.0, size=(n, 1))
+    centre = env.motor_space.centre
+    a = centre + s * (u - centre)
+    res = env.execute(a, rng)
+    return a[res.ok], res.outcomes[res.ok]
+
+
+def explore_reachable(env: Environment, n: int, rng: np.random.Generator) -> FloatArray:
+    """A cheap apparent reachable space: outcomes of random actions of random amplitude.
+
+    ``a = s * u`` with ``u`` uniform in ``A`` and ``s ~ U(0, 1)``: small amplitudes reach the
+    outcomes near the rest posture that plain babbling rarely visits (e.g. the outer ring of a
+    many-joint arm). Only outcomes with status OK are kept.
+    """
+    return random_amplitude_babbling(env, n, rng)[1]
+
+
+def shipped_set_path(env_name: str, filename: str) -> Traversable | None:
+    """``sgim/data/<env_name>/<filename>`` if the package ships it."""
+    p = resources.files("sgim").joinpath("data", env_name, filename)
+    return p if p.is_file() else None
+
+
+def default_benchmark(env: Environment) -> BenchmarkSet:
+    """The shipped benchmark set of ``env`` if there is one, else one derived with a fixed seed."""
+    shipped = shipped_set_path(env.name, BENCHMARK_FILE)
+    if shipped is not None:
+        return BenchmarkSet.from_json(json.loads(shipped.read_text()))
+    rng = np.random.default_rng(np.random.SeedSequence(DEFAULT_SET_SEED))
+    points = explore_reachable(env, 20_000, rng)
+    return build_benchmark(
+        points, rng, provenance=f"explore_reachable(n=20000), seed {DEFAULT_SET_SEED}"
+    )
+
+
+def default_teaching(env: Environment) -> TeachingSet:
+    """The shipped teaching set of ``env`` if there is one, else one derived with a fixed seed.
+
+    Derived: ``random_amplitude_babbling`` of 20 000 actions as the known actions, the teaching
+    grid over their outcomes' bounding box (the box of the derived benchmark set).
+    """
+    shipped = shipped_set_path(env.name, TEACHING_FILE)
+    if shipped is not None:
+        return TeachingSet.from_json(json.loads(shipped.read_text()))
+    rng = np.random.default_rng(np.random.SeedSequence(DEFAULT_SET_SEED))
+    a, y = random_amplitude_babbling(env, 20_000, rng)
+    box = Box(y.min(axis=0), y.max(axis=0))
+    return build_teaching(
+        env,
+        a,
+        y,
+        rng,
+        box=box,
+        provenance=f"random_amplitude_babbling(n=20000), seed {DEFAULT_SET_SEED}",
+    )
