@@ -9,6 +9,13 @@ ask/tell cycles are timed with the environment's execution outside the timer. Ru
 
 from __future__ import annotations
 
+import os
+
+# one BLAS thread, as in a sweep worker: the memory's scans are memory-bound and threads only
+# contend on this 2-core machine (set before numpy is imported)
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
 import argparse
 import time
 from pathlib import Path

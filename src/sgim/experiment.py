@@ -28,6 +28,7 @@ from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
+from threadpoolctl import threadpool_limits
 
 from sgim import __version__
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
@@ -254,7 +255,10 @@ def run(
     out_dir.mkdir(parents=True, exist_ok=True)
     if prior is None:
         atomic_write_json(out_dir / CONFIG_FILE, _config_record(config))
-    return _loop(setup, out_dir, progress)
+    # one BLAS thread: the memory's scans are bandwidth-bound, and extra threads only contend
+    # (tens of times slower on a loaded 2-core machine, docs/inverse_model.md)
+    with threadpool_limits(limits=1, user_api="blas"):
+        return _loop(setup, out_dir, progress)
 
 
 def _loop(setup: Setup, out_dir: Path, progress: ProgressCallback | None) -> dict[str, Any]:

@@ -35,6 +35,7 @@ class PlanarArm:
     noise: float = 0.005
     name: str = "arm"
     _lengths: FloatArray = field(init=False, repr=False)
+    _motor_space: Box = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if int(self.joints) != self.joints or self.joints < 1:
@@ -48,10 +49,11 @@ class PlanarArm:
             raise ValueError(f"noise must be >= 0, got {self.noise}")
         lengths = self.length_ratio ** np.arange(self.joints, dtype=float)
         self._lengths = lengths / lengths.sum()
+        self._motor_space = Box.cube(self.joints)
 
     @property
     def motor_space(self) -> Box:
-        return Box.cube(self.joints)
+        return self._motor_space
 
     @property
     def outcome_space(self) -> Box:

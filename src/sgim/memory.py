@@ -1,0 +1,653 @@
+"""The learner's memory ``D``: a growing ``(a, y)`` dataset with exact, incremental NN search.
+
+SPEC §2 needs, per movement, the nearest outcomes of a goal (``n_y = 2``: a kd-tree problem) and,
+for each of the ``l_max`` candidates, its ``k_max`` nearest neighbours among **actions** (24-D or
+50-D, where a kd-tree is slower than a scan). The paper used an approximate search (FLANN); this
+module is exact. ``docs/inverse_model.md`` has the design and the measured costs.
+
+* **Outcomes**: a ``cKDTree`` over ``[0, b)`` and a scanned buffer ``[b, n)``; the tree is
+  rebuilt when the buffer reaches ``max(2048, n/16)`` points (a pure function of ``len``), so
+  the amortised cost per insert is O(log n) and nothing is rebuilt per movement.
+* **Action neighbourhoods** ``K_p`` (the ``k`` nearest stored actions of each stored action
+  ``a_p``, ``p`` itself included) are kept for every point and updated exactly on each insert: a
+  new action ``x`` enters ``K_p`` iff ``D(x, a_p)`` is below ``K_p``'s current ``k``-th distance.
+  One float32 matrix-vector product against all stored actions gives, within a rigorous rounding
+  band, every ``D(x, a_p)^2``; it selects the few lists that change and the candidates for
+  ``K_x``, which are then decided with float64 distances. Each ``K_p``'s outcome variance is
+  cached with it, so the inverse model's ``l_max`` neighbourhood look-ups cost O(1).
+
+Exactness contract: every query returns the exact ``k`` nearest points under the canonical float64
+squared distance of its space (:func:`action_sq_distances`, :func:`outcome_sq_distances`), in
+ascending ``(distance, index)`` order (ties broken by lower index). Results are therefore a pure
+function of the inserted sequence, and ``Memory.from_state(m.state())`` answers bit-identically
+to ``m`` from then on.
+
+Performance note: the action scan is one BLAS ``sgemv`` per insert. Pin BLAS to one thread
+(``OPENBLAS_NUM_THREADS=1``, as the sweep does): a multi-threaded ``sgemv`` on a busy machine can be
+tens of times slower.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.spatial import cKDTree
+
+FloatArray = NDArray[np.float64]
+IntArray = NDArray[np.int64]
+Float32Array = NDArray[np.float32]
+
+__all__ = [
+    "FloatArray",
+    "IntArray",
+    "Memory",
+    "action_sq_distances",
+    "outcome_sq_distances",
+    "outcome_variance",
+]
+
+_STATE_VERSION = 1
+#: index sentinel for empty neighbourhood slots (sorts after every real index)
+_NO_INDEX = np.iinfo(np.int64).max
+#: up to this many stored actions, action queries are plain float64 scans
+_SCAN_EXACT_MAX = 512
+#: the float32 scan takes its k-th-distance bound from about this many sampled points
+_SAMPLE_SIZE = 2048
+#: single outcome queries compute at least this many neighbours and remember the last answer
+_OUTCOME_CACHE_K = 16
+_EPS32 = 2.0**-24  # float32 unit roundoff
+_MAX_NORM2 = 1e30  # squared action norms above this could overflow the float32 scan
+#: ``float32(x * _UP32) >= x`` for every float64 ``x >= 0`` (float32 rounding errs by <= 2^-24)
+_UP32 = 1.0 + 2.0**-22
+
+
+def action_sq_distances(points: ArrayLike, query: ArrayLike) -> FloatArray:
+    """Canonical action-space squared distances ``sum_i (p_i - q_i)^2`` over the last axis.
+
+    float64, reduced by numpy along the contiguous last axis (pairwise summation), so one row's
+    value does not depend on the other rows or the batch it is computed in.
+    """
+    diff = np.asarray(points, dtype=float) - np.asarray(query, dtype=float)
+    return np.add.reduce(diff * diff, axis=-1)
+
+
+def outcome_sq_distances(points: ArrayLike, query: ArrayLike) -> FloatArray:
+    """Canonical outcome-space squared distances: ``(p_0 - q_0)^2 + (p_1 - q_1)^2 + ...``
+    summed in dimension order (float64), over the last axis of broadcast ``points``/``query``."""
+    p = np.asarray(points, dtype=float)
+    q = np.asarray(query, dtype=float)
+    return _sq_in_order(p, q, lambda a, j: a[..., j], p.shape[-1])
+
+
+def _sq_cols(cols: FloatArray, q: FloatArray) -> FloatArray:
+    """:func:`outcome_sq_distances` for dimension-first ``cols`` and ``q``."""
+    return _sq_in_order(cols, q, lambda a, j: a[j], cols.shape[0])
+
+
+def _sq_in_order(
+    p: FloatArray, q: FloatArray, dim: Callable[[FloatArray, int], FloatArray], n: int
+) -> FloatArray:
+    s = np.subtract(dim(p, 0), dim(q, 0))
+    s *= s
+    for j in range(1, n):
+        t = dim(p, j) - dim(q, j)
+        t *= t
+        s += t
+    return s
+
+
+def outcome_variance(ys: ArrayLike) -> FloatArray:
+    """Population variance of ``(..., k, n_y)`` outcome sets, summed over outcome dimensions:
+    ``var = sum_d mean_k (y_kd - mean_k y_kd)^2`` (SPEC §2 step 2).
+
+    Sums over ``k`` run in order and the sum over dimensions along the last axis, so one set's
+    value does not depend on the batch it is computed in.
+    """
+    y = np.asarray(ys, dtype=float)
+    k = y.shape[-2]
+    dev = y - np.add.reduce(y, axis=-2, keepdims=True) / k
+    dev *= dev
+    return np.add.reduce(np.add.reduce(dev, axis=-2), axis=-1) / k
+
+
+def _tree(points: FloatArray) -> cKDTree:
+    return cKDTree(np.array(points, dtype=float), leafsize=16, balanced_tree=False)
+
+
+class _OutcomeIndex:
+    """Exact kNN over the rows ``[0, n)`` of a growing outcome array: a kd-tree over
+    ``[0, tree_end)`` and a scanned buffer ``[tree_end, n)``.
+
+    The tree is rebuilt over all rows when the buffer reaches ``max(BUFFER_MIN, n // BUFFER_DIV)``
+    rows: the boundary is a pure function of ``n``, and the amortised build work per insert is
+    ``BUFFER_DIV`` point-builds (about 2 us at 100k in 2-D). A query costs one tree query plus a
+    scan of at most ``n / BUFFER_DIV`` rows (cheaper than a second tree query, whose Python
+    overhead is about 10 us).
+
+    Tree answers are re-scored with :func:`outcome_sq_distances`. The tree is asked for one point
+    more than needed; if that extra point is not clearly farther (relative slack ``_REL``, far
+    above the rounding differences) than the ``k``-th answer, the query is repeated asking for
+    more, so ties and near-ties are decided exactly.
+    """
+
+    BUFFER_MIN = 2048
+    BUFFER_DIV = 16
+    _REL = 1e-10
+
+    def __init__(self) -> None:
+        self.tree_end = 0
+        self.tree: cKDTree | None = None
+
+    def boundary(self, tree_end: int, n: int) -> int:
+        """The tree's extent after the ``n``-th point arrives."""
+        return n if n - tree_end >= max(self.BUFFER_MIN, n // self.BUFFER_DIV) else tree_end
+
+    def grew(self, y: FloatArray, n: int) -> None:
+        """Update after the outcomes ``y`` (row-major) grew to ``n`` rows."""
+        end = self.boundary(self.tree_end, n)
+        if end != self.tree_end:
+            self.tree_end = end
+            self.tree = _tree(y[:end])
+
+    def rebuild(self, y: FloatArray, n: int) -> None:
+        """The index of a memory grown one point at a time to ``n`` rows."""
+        end = 0
+        for i in range(1, n + 1):
+            end = self.boundary(end, i)
+        self.tree_end = end
+        self.tree = _tree(y[:end]) if end > 0 else None
+
+    def query_one(
+        self, yt: FloatArray, n: int, q: FloatArray, k: int, extra: int = 1
+    ) -> tuple[FloatArray, IntArray]:
+        """:meth:`query` for one point ``q`` ``(d,)``: squared distances and indices ``(k',)``."""
+        kk = min(k, n)
+        t_end = self.tree_end
+        d2 = _sq_cols(yt[:, t_end:n], q)
+        last = np.inf
+        if self.tree is None:
+            ix = np.flatnonzero(d2 <= np.partition(d2, kk - 1)[kk - 1]) if n > kk else None
+        else:
+            m = min(kk + extra, t_end)
+            dist, tix = self.tree.query(q, k=m)
+            if m == 1:
+                tix = np.array([tix])
+            elif m < t_end:
+                last = float(dist[-1])
+            td2 = _sq_cols(yt[:, tix], q)
+            if m >= kk:  # buffer points beyond the tree's kk-th answer cannot be in the top kk
+                ix = np.flatnonzero(d2 <= np.partition(td2, kk - 1)[kk - 1])
+            else:
+                ix = None
+        if ix is None:
+            ix = np.arange(t_end, n)
+        else:
+            d2 = d2[ix]
+            ix += t_end
+        if self.tree is not None:
+            ix = np.concatenate((tix, ix))
+            d2 = np.concatenate((td2, d2))
+        order = np.lexsort((ix, d2))[:kk]
+        d2k = d2[order]
+        if not d2k[-1] < last * last * (1.0 - self._REL):
+            return self.query_one(yt, n, q, k, extra=max(2 * extra, 8))
+        return d2k, ix[order]
+
+    def query(
+        self, yt: FloatArray, n: int, q: FloatArray, k: int, extra: int = 1
+    ) -> tuple[FloatArray, IntArray]:
+        """Exact ``k' = min(k, n)`` nearest of the first ``n`` outcomes (columns of ``yt``) to each
+        row of ``q`` ``(Q, d)``: squared distances and indices ``(Q, k')``, ascending
+        ``(distance, index)``."""
+        nq = q.shape[0]
+        kk = min(k, n)
+        t_end = self.tree_end
+        qc = q.T[:, :, None]  # (d, Q, 1)
+        parts_d2: list[FloatArray] = []
+        parts_ix: list[IntArray] = []
+        last = np.full(nq, np.inf)
+        thr = np.full((nq, 1), np.inf)
+        if self.tree is not None:
+            m = min(kk + extra, t_end)
+            dist, loc = self.tree.query(q, k=m)
+            loc = np.asarray(loc, dtype=np.int64).reshape(nq, m)
+            td2 = _sq_cols(yt[:, loc], qc)
+            parts_ix.append(loc)
+            parts_d2.append(td2)
+            if m < t_end:
+                last = np.asarray(dist, dtype=float).reshape(nq, m)[:, -1]
+            if m >= kk:
+                thr = np.partition(td2, kk - 1, axis=1)[:, kk - 1 : kk]
+        if n > t_end:
+            d2b = _sq_cols(yt[:, None, t_end:n], qc)  # (Q, nb)
+            if self.tree is None and n > kk:
+                thr = np.partition(d2b, kk - 1, axis=1)[:, kk - 1 : kk]
+            rows, cols = np.nonzero(d2b <= thr)  # row-major: rows ascending
+            counts = np.bincount(rows, minlength=nq)
+            width = int(counts.max()) if rows.shape[0] else 0
+            slot = np.arange(rows.shape[0]) - (np.cumsum(counts) - counts)[rows]
+            sel_d2 = np.full((nq, width), np.inf)
+            sel_ix = np.full((nq, width), _NO_INDEX, dtype=np.int64)
+            sel_d2[rows, slot] = d2b[rows, cols]
+            sel_ix[rows, slot] = cols + t_end
+            parts_d2.append(sel_d2)
+            parts_ix.append(sel_ix)
+        d2 = np.concatenate(parts_d2, axis=1)
+        ix = np.concatenate(parts_ix, axis=1)
+        order = np.lexsort((ix, d2), axis=-1)[:, :kk]
+        d2k = np.take_along_axis(d2, order, 1)
+        ixk = np.take_along_axis(ix, order, 1)
+        bad = ~(d2k[:, -1] < last * last * (1.0 - self._REL))
+        if np.any(bad):  # near-ties or duplicates at the tree's boundary: ask for more
+            rows_bad = np.flatnonzero(bad)
+            d2r, ixr = self.query(yt, n, q[rows_bad], k, extra=max(2 * extra, 8))
+            d2k[rows_bad], ixk[rows_bad] = d2r, ixr
+        return d2k, ixk
+
+
+def _positive_int(name: str, value: object) -> int:
+    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
+        raise ValueError(f"{name} must be a positive integer, got {value!r}")
+    return int(value)
+
+
+class Memory:
+    """Growing ``(a, y)`` dataset with incremental exact nearest-neighbour search in outcome and
+    action space (SPEC §2).
+
+    ``neighbourhood_k`` (keyword, default 5 = SPEC's ``k_max``) is the size of the action-space
+    neighbourhood ``K_p`` kept up to date for every stored point, so that
+    :meth:`action_neighbourhoods` with that ``k`` is a look-up; ``None`` keeps none (inserts are
+    then O(log n) and neighbourhoods are computed on demand). Answers are identical either way.
+    """
+
+    def __init__(self, n_a: int, n_y: int, *, neighbourhood_k: int | None = 5) -> None:
+        self._n_a = _positive_int("n_a", n_a)
+        self._n_y = _positive_int("n_y", n_y)
+        self._k = (
+            None if neighbourhood_k is None else _positive_int("neighbourhood_k", neighbourhood_k)
+        )
+        self._n = 0
+        self._cap = 0
+        k = self._k or 1
+        self._a = np.empty((0, self._n_a))
+        self._y = np.empty((0, self._n_y))
+        self._yt = np.empty((self._n_y, 0))  # outcomes, dimension-first (fast scans)
+        self._mt = np.empty((self._n_a + 2, 0), dtype=np.float32)  # scan matrix: a; |a|^2; 1
+        self._kidx = np.empty((0, k), dtype=np.int64)  # K_p, ascending (d2, index)
+        self._kd2 = np.empty((0, k))  # their squared distances (inf = empty slot)
+        self._var = np.empty(0)  # var_p
+        self._rthr = np.empty(0, dtype=np.float32)  # float32 upper bound of K_p's k-th d2
+        self._v = np.ones(self._n_a + 2, dtype=np.float32)  # scan vector: -2x; 1; |x|^2 - band
+        self._max_norm = 0.0
+        self._oindex = _OutcomeIndex()
+        self._ocache: tuple[int, bytes, FloatArray, IntArray] | None = None
+        self._grow(1024)
+
+    # ------------------------------------------------------------------ basics
+    @property
+    def n_a(self) -> int:
+        return self._n_a
+
+    @property
+    def n_y(self) -> int:
+        return self._n_y
+
+    @property
+    def neighbourhood_k(self) -> int | None:
+        return self._k
+
+    def __len__(self) -> int:
+        return self._n
+
+    def __repr__(self) -> str:
+        return f"Memory(n_a={self._n_a}, n_y={self._n_y}, neighbourhood_k={self._k}, len={self._n})"
+
+    @property
+    def actions(self) -> FloatArray:
+        """``(n, n_a)`` read-only view of the stored actions, in insertion order."""
+        view = self._a[: self._n]
+        view.flags.writeable = False
+        return view
+
+    @property
+    def outcomes(self) -> FloatArray:
+        """``(n, n_y)`` read-only view of the stored outcomes, in insertion order."""
+        view = self._y[: self._n]
+        view.flags.writeable = False
+        return view
+
+    def _grow(self, cap: int) -> None:
+        n = self._n
+
+        def grown(old: NDArray[Any], shape: tuple[int, ...], axis: int = 0) -> NDArray[Any]:
+            new = np.empty(shape, dtype=old.dtype)
+            if axis == 0:
+                new[:n] = old[:n]
+            else:
+                new[:, :n] = old[:, :n]
+            return new
+
+        self._a = grown(self._a, (cap, self._n_a))
+        self._y = grown(self._y, (cap, self._n_y))
+        self._yt = grown(self._yt, (self._n_y, cap), axis=1)
+        self._mt = grown(self._mt, (self._n_a + 2, cap), axis=1)
+        if self._k is not None:
+            self._kidx = grown(self._kidx, (cap, self._k))
+            self._kd2 = grown(self._kd2, (cap, self._k))
+            self._var = grown(self._var, (cap,))
+            self._rthr = grown(self._rthr, (cap,))
+        self._cap = cap
+
+    # ------------------------------------------------------------------ insertion
+    def add(self, actions: ArrayLike, outcomes: ArrayLike) -> None:
+        """Append one pair (``(n_a,)``, ``(n_y,)``) or a batch (``(B, n_a)``, ``(B, n_y)``).
+
+        Values must be finite, and each action's norm at most ``1e15`` (the float32 scan)."""
+        a = np.asarray(actions, dtype=float)
+        y = np.asarray(outcomes, dtype=float)
+        if a.shape in ((self._n_a,), (1, self._n_a)) and y.shape in ((self._n_y,), (1, self._n_y)):
+            a = a.reshape(self._n_a)  # one movement, (n_a,) or (1, n_a): cheap checks
+            y = y.reshape(self._n_y)
+            xx = float(a @ a)
+            if xx <= _MAX_NORM2 and math.isfinite(float(y @ y)):
+                self._add_one(a, y, xx)
+                return
+        a, y = self._validated(a, y)
+        for i in range(a.shape[0]):
+            self._add_one(a[i], y[i], float(a[i] @ a[i]))
+
+    def _validated(self, actions: ArrayLike, outcomes: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        a = np.array(actions, dtype=float, ndmin=1)
+        y = np.array(outcomes, dtype=float, ndmin=1)
+        if a.ndim == 1:
+            a = a[None, :]
+        if y.ndim == 1:
+            y = y[None, :]
+        if a.ndim != 2 or a.shape[1] != self._n_a:
+            raise ValueError(
+                f"actions must have shape ({self._n_a},) or (B, {self._n_a}), "
+                f"got {np.shape(actions)}"
+            )
+        if y.ndim != 2 or y.shape[1] != self._n_y:
+            raise ValueError(
+                f"outcomes must have shape ({self._n_y},) or (B, {self._n_y}), "
+                f"got {np.shape(outcomes)}"
+            )
+        if a.shape[0] != y.shape[0]:
+            raise ValueError(
+                f"actions and outcomes differ in batch size: {a.shape[0]} != {y.shape[0]}"
+            )
+        for name, arr in (("actions", a), ("outcomes", y)):
+            finite = np.all(np.isfinite(arr), axis=1)
+            if not np.all(finite):
+                row = int(np.argmin(finite))
+                raise ValueError(f"{name} row {row} is not finite: {arr[row].tolist()}")
+        big = np.einsum("ij,ij->i", a, a) > _MAX_NORM2
+        if np.any(big):
+            row = int(np.argmax(big))
+            raise ValueError(f"actions row {row} has a norm above {_MAX_NORM2**0.5:g}")
+        return a, y
+
+    def _add_one(self, x: FloatArray, y: FloatArray, xx: float) -> None:
+        n = self._n
+        if n == self._cap:
+            self._grow(2 * self._cap)
+        self._a[n] = x
+        self._y[n] = y
+        self._yt[:, n] = y
+        if self._k is not None:
+            self._update_neighbourhoods(x, xx, n)
+        col = self._mt[:, n]
+        col[: self._n_a] = x
+        col[self._n_a] = xx
+        col[self._n_a + 1] = 1.0
+        self._max_norm = max(self._max_norm, xx**0.5)
+        self._n = n + 1
+        self._ocache = None
+        self._oindex.grew(self._y, self._n)
+
+    def _band(self, xx: float) -> float:
+        """Bound on ``|scan - exact|`` of the squared distances from ``x`` (``|x|^2 = xx``).
+
+        A scanned value is a float32 dot product of ``m = n_a + 2`` terms whose absolute sum is at
+        most ``(|x| + max|a|)^2``; rounding the inputs to float32 and summing in any order errs by
+        at most ``(m + 3) u (|x| + max|a|)^2`` (``u = 2^-24``). The band is twice that plus a floor.
+        """
+        s = (xx**0.5 + self._max_norm) ** 2
+        return 2.0 * (self._n_a + 5) * _EPS32 * s * 1.01 + 1e-30
+
+    def _scan(self, x: FloatArray, xx: float, n: int, band: float) -> Float32Array:
+        """float32 ``g_p`` with ``exact_p - 3 band / 2 <= g_p <= exact_p - band / 2`` for the
+        squared distances from ``x`` to the first ``n`` stored actions (one ``sgemv``)."""
+        v = self._v
+        v[: self._n_a] = x
+        v[: self._n_a] *= -2.0
+        v[self._n_a + 1] = xx - band
+        return v @ self._mt[:, :n]
+
+    @staticmethod
+    def _scan_threshold(g: Float32Array, kk: int, band: float) -> np.float32:
+        """A float32 ``t`` with ``g_p <= t`` for every point among the ``kk`` nearest."""
+        n = g.shape[0]
+        if kk <= 0:
+            return np.float32(2.0 * band * _UP32)
+        sample = g[:: n // _SAMPLE_SIZE] if n >= 2 * _SAMPLE_SIZE else g
+        if sample.shape[0] < kk:
+            return np.float32(np.inf)
+        # kk sampled points have exact d2 <= g + 3 band / 2 <= s_k + 2 band, so the kk-th nearest
+        # has exact d2 <= s_k + 2 band, and any point at least as near has g <= its exact d2.
+        s_k = float(np.partition(sample, kk - 1)[kk - 1])
+        return np.float32((s_k + 2.0 * band) * _UP32)
+
+    def _update_neighbourhoods(self, x: FloatArray, xx: float, n: int) -> None:
+        """Exact update of every ``K_p`` for the new action ``x`` (index ``n``, already in ``_a``)
+        and its own ``K_x``."""
+        k = self._k
+        assert k is not None
+        kd2 = self._kd2
+        if n <= _SCAN_EXACT_MAX:
+            fwd_d = action_sq_distances(self._a[: n + 1], x)  # x itself included (0.0)
+            fwd_i = np.arange(n + 1, dtype=np.int64)
+            hits = np.flatnonzero(fwd_d[:n] < kd2[:n, k - 1])
+            d2h = fwd_d[hits]
+        else:
+            band = self._band(xx)
+            g = self._scan(x, xx, n, band)
+            # points whose K_p may change, or that may be among K_x; exact check below
+            rthr = self._rthr[:n]
+            mask = g < rthr
+            mask |= g <= self._scan_threshold(g, k - 1, band)
+            cand = np.flatnonzero(mask)
+            if cand.shape[0] > 4 * k:  # a tighter bound for K_x from the candidates themselves
+                gc = g[cand]
+                keep = (gc <= self._scan_threshold(gc, k - 1, band)) | (gc < rthr[cand])
+                cand = cand[keep]
+            fwd_i = np.append(cand, n)
+            fwd_d = action_sq_distances(self._a[fwd_i], x)
+            old = fwd_i[:-1]
+            inside = fwd_d[:-1] < kd2[old, k - 1]
+            hits = old[inside]
+            d2h = fwd_d[:-1][inside]
+        # K_x: fwd_i is ascending, so a stable sort on distance orders by (d2, index)
+        kk = min(k, n + 1)
+        order = np.argsort(fwd_d, kind="stable")[:kk]
+        if kk < k:
+            self._kidx[n] = np.concatenate((fwd_i[order], np.full(k - kk, _NO_INDEX)))
+            kd2[n] = np.concatenate((fwd_d[order], np.full(k - kk, np.inf)))
+        else:
+            self._kidx[n] = fwd_i[order]
+            kd2[n] = fwd_d[order]
+        self._rthr[n] = kd2[n, k - 1] * _UP32
+        nh = hits.shape[0]
+        if nh:
+            # x joins K_p after the entries at equal distance (its index is the largest)
+            cat_d = np.concatenate((kd2[hits], d2h[:, None]), axis=1)
+            cat_i = np.concatenate((self._kidx[hits], np.full((nh, 1), n)), axis=1)
+            sel = np.argsort(cat_d, axis=1, kind="stable")[:, :k]
+            sel += np.arange(0, nh * (k + 1), k + 1)[:, None]
+            new_d = cat_d.reshape(-1)[sel]
+            kd2[hits] = new_d
+            self._kidx[hits] = cat_i.reshape(-1)[sel]
+            self._rthr[hits] = new_d[:, k - 1] * _UP32
+            changed = np.append(hits, n)
+            self._var[changed] = outcome_variance(self._y[self._kidx[changed, :kk]])
+        else:
+            self._var[n] = outcome_variance(self._y[self._kidx[n, :kk]])
+
+    # ------------------------------------------------------------------ queries
+    def _as_queries(self, q: ArrayLike, dim: int, name: str) -> tuple[FloatArray, bool]:
+        arr = np.asarray(q, dtype=float)
+        single = arr.ndim == 1
+        if single:
+            arr = arr[None, :]
+        if arr.ndim != 2 or arr.shape[1] != dim:
+            raise ValueError(f"{name} must have shape ({dim},) or (Q, {dim}), got {np.shape(q)}")
+        if not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be finite, got {arr.tolist()}")
+        return np.ascontiguousarray(arr), single
+
+    def nearest_outcomes(self, y: ArrayLike, k: int) -> tuple[FloatArray, IntArray]:
+        """The ``k' = min(k, len)`` stored outcomes nearest to ``y``: distances and indices.
+
+        ``y`` of shape ``(n_y,)`` gives arrays of shape ``(k',)``; ``(Q, n_y)`` gives
+        ``(Q, k')``. Ascending distance, ties broken by lower index; exact. A single query
+        computes at least 16 neighbours and keeps them until the next insert, so a second query
+        for the same point (the inverse model after the exploration test) is a look-up.
+        """
+        k = _positive_int("k", k)
+        q, single = self._as_queries(y, self._n_y, "y")
+        n = self._n
+        if n == 0:
+            shape = (0,) if single else (q.shape[0], 0)
+            return np.empty(shape), np.empty(shape, dtype=np.int64)
+        if q.shape[0] > 1:
+            d2, ix = self._oindex.query(self._yt, n, q, k)
+            return np.sqrt(d2), ix
+        d2, ix = self._nearest_outcome_sq(q[0], k)
+        dist, idx = np.sqrt(d2), ix.copy()
+        return (dist, idx) if single else (dist[None, :], idx[None, :])
+
+    def _nearest_outcome_sq(self, q: FloatArray, k: int) -> tuple[FloatArray, IntArray]:
+        """Squared distances and indices of the ``min(k, n)`` outcomes nearest to one valid
+        query ``q`` (``n >= 1``). The arrays are shared with the cache: do not modify them."""
+        n = self._n
+        kk = min(k, n)
+        key = q.tobytes()
+        c = self._ocache
+        if c is None or c[0] != n or c[1] != key or c[2].shape[0] < kk:
+            d2c, ixc = self._oindex.query_one(self._yt, n, q, max(k, _OUTCOME_CACHE_K))
+            c = (n, key, d2c, ixc)
+            self._ocache = c
+        return c[2][:kk], c[3][:kk]
+
+    def nearest_actions(self, a: ArrayLike, k: int) -> tuple[FloatArray, IntArray]:
+        """The ``k' = min(k, len)`` stored actions nearest to ``a``; shapes as in
+        :meth:`nearest_outcomes`. Exact (float32 scan as a filter, float64 decision)."""
+        k = _positive_int("k", k)
+        q, single = self._as_queries(a, self._n_a, "a")
+        kk = min(k, self._n)
+        d2 = np.empty((q.shape[0], kk))
+        ix = np.empty((q.shape[0], kk), dtype=np.int64)
+        for r in range(q.shape[0]):
+            d2[r], ix[r] = self._nearest_action_sq(q[r], kk)
+        if single:
+            return np.sqrt(d2[0]), ix[0]
+        return np.sqrt(d2), ix
+
+    def _nearest_action_sq(self, x: FloatArray, kk: int) -> tuple[FloatArray, IntArray]:
+        n = self._n
+        if kk == 0:
+            return np.empty(0), np.empty(0, dtype=np.int64)
+        xx = float(x @ x)
+        if n <= _SCAN_EXACT_MAX or not xx <= _MAX_NORM2:
+            cand = np.arange(n, dtype=np.int64)
+            d2 = action_sq_distances(self._a[:n], x)
+        else:
+            band = self._band(xx)
+            g = self._scan(x, xx, n, band)
+            cand = np.flatnonzero(g <= self._scan_threshold(g, kk, band))
+            d2 = action_sq_distances(self._a[cand], x)
+        order = np.argsort(d2, kind="stable")[:kk]  # cand ascending: ties by index
+        return d2[order], cand[order]
+
+    def action_neighbourhoods(self, points: ArrayLike, k: int) -> tuple[IntArray, FloatArray]:
+        """``K_p`` for stored points ``p``: the ``k' = min(k, len)`` stored actions nearest to
+        ``a_p`` (``p`` itself included, ties by lower index), and ``var_p``, the population
+        variance of their outcomes summed over dimensions (SPEC §2 step 2).
+
+        ``points`` of shape ``S`` gives indices ``S + (k',)`` and variances ``S``. A look-up when
+        ``k == neighbourhood_k``, otherwise computed exactly on demand (one scan per point).
+        """
+        k = _positive_int("k", k)
+        p = np.asarray(points)
+        if p.size and (not np.issubdtype(p.dtype, np.integer) or p.min() < 0 or p.max() >= self._n):
+            raise ValueError(f"points must be indices in [0, {self._n}), got {p.tolist()}")
+        return self._neighbourhoods(p, k)
+
+    def _neighbourhoods(self, p: NDArray[np.integer[Any]], k: int) -> tuple[IntArray, FloatArray]:
+        """:meth:`action_neighbourhoods` for valid indices ``p``."""
+        kk = min(k, self._n)
+        if k == self._k:
+            kidx = self._kidx[p]
+            return (kidx if kk == k else kidx[..., :kk]), self._var[p]
+        uniq, inv = np.unique(p.reshape(-1).astype(np.int64), return_inverse=True)
+        kidx = np.empty((uniq.shape[0], kk), dtype=np.int64)
+        for j, pt in enumerate(uniq):
+            kidx[j] = self._nearest_action_sq(self._a[pt], kk)[1]
+        var = outcome_variance(self._y[kidx])
+        return kidx[inv].reshape(*p.shape, kk), var[inv].reshape(p.shape)
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> dict[str, Any]:
+        """Nested dict of arrays + JSON (``sgim.io.save_state``); indices are rebuilt from it."""
+        return {
+            "version": _STATE_VERSION,
+            "n_a": self._n_a,
+            "n_y": self._n_y,
+            "neighbourhood_k": self._k,
+            "actions": self._a[: self._n].copy(),
+            "outcomes": self._y[: self._n].copy(),
+        }
+
+    @classmethod
+    def from_state(cls, state: dict[str, Any]) -> Memory:
+        """Rebuild a memory from :meth:`state`; it answers bit-identically to the original.
+
+        With ``neighbourhood_k`` set, the points are re-inserted in order, which costs as much as
+        the original inserts (``docs/inverse_model.md``); without, the tree is built once.
+        """
+        try:
+            version = state["version"]
+            n_a, n_y, k = state["n_a"], state["n_y"], state["neighbourhood_k"]
+            actions = np.asarray(state["actions"], dtype=float)
+            outcomes = np.asarray(state["outcomes"], dtype=float)
+        except KeyError as exc:
+            raise ValueError(f"memory state: missing field {exc.args[0]!r}") from None
+        if version != _STATE_VERSION:
+            raise ValueError(f"memory state: version must be {_STATE_VERSION}, got {version!r}")
+        mem = cls(n_a, n_y, neighbourhood_k=k)
+        a, y = mem._validated(actions.reshape(-1, mem.n_a), outcomes.reshape(-1, mem.n_y))
+        if mem._k is not None:
+            mem.add(a, y)
+            return mem
+        m = a.shape[0]
+        cap = mem._cap
+        while cap < m:
+            cap *= 2
+        mem._grow(cap)
+        mem._a[:m] = a
+        mem._y[:m] = y
+        mem._yt[:, :m] = y.T
+        mem._mt[: mem.n_a, :m] = a.T
+        norms2 = np.einsum("ij,ij->i", a, a)
+        mem._mt[mem.n_a, :m] = norms2
+        mem._mt[mem.n_a + 1, :m] = 1.0
+        mem._max_norm = float(np.sqrt(norms2.max())) if m else 0.0
+        mem._n = m
+        mem._oindex.rebuild(mem._y, m)
+        return mem
