@@ -186,6 +186,17 @@ def render_command(
     console.print(f"wrote {path}")
 
 
+def _mount_subcommands() -> None:
+    from sgim.cli_sets import sets_app
+    from sgim.cli_sweep import register
+
+    app.add_typer(sets_app, name="sets")
+    register(app)
+
+
+_mount_subcommands()
+
+
 def main() -> None:
     """Console entry point: user errors exit 2 with one line, never a traceback."""
     try:

@@ -1,0 +1,265 @@
+"""Figures F1-F4 of the paper (SPEC §8), each a function of saved data.
+
+Every function takes arrays (never run directories), draws on the ``ax``/``fig`` it is given or
+on a new ``matplotlib.figure.Figure`` (no pyplot: no global state, no GUI backend), and returns
+what it drew on. The numbers behind a figure come from a separate pure function
+(``cumulative_histograms``, ``error_band``, ``goal_histograms``) so that tests check the data,
+not pixels; :mod:`sgim.report` gathers the data from a sweep.
+
+- F1 (paper Fig. 3): histograms of explored outcomes, cumulative over time; one row per
+  algorithm (random, SAGG-RIAC, SGIM-D), one column per time slice.
+- F2 (paper Fig. 4): mean benchmark error vs movements, mean and 95% t-interval over seeds,
+  one panel for the small and one for the large task space.
+- F3 (paper Fig. 5): histograms of self-generated goals in the large task space, SAGG-RIAC vs
+  SGIM-D, one panel per run, zoomed on the reachable space.
+- F4 (paper Fig. 2): the benchmark and teaching sets (``sgim.plots_sets.plot_sets``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+from numpy.typing import NDArray
+
+from sgim.sets import BenchmarkSet, TeachingSet
+from sgim.spaces import Box, FloatArray
+from sgim.stats import mean_ci
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+    from matplotlib.figure import Figure
+
+#: display names and colours of the learners
+LABELS = {
+    "random": "random",
+    "sagg-riac": "SAGG-RIAC",
+    "sgim-d": "SGIM-D",
+    "demos-only": "demonstrations only",
+}
+COLOURS = {
+    "random": "tab:gray",
+    "sagg-riac": "tab:blue",
+    "sgim-d": "tab:red",
+    "demos-only": "tab:green",
+}
+
+
+def _new_figure(width: float, height: float) -> Figure:
+    from matplotlib.figure import Figure
+
+    return Figure(figsize=(width, height), layout="constrained")
+
+
+def _grid_axes(fig: Figure, rows: int, cols: int) -> NDArray[np.object_]:
+    axes = fig.subplots(rows, cols, squeeze=False, sharex=True, sharey=True)
+    return np.asarray(axes, dtype=object)
+
+
+def label(learner: str) -> str:
+    return LABELS.get(learner, learner)
+
+
+def _bins(box: Box, bins: tuple[int, int]) -> tuple[FloatArray, FloatArray]:
+    return (
+        np.linspace(box.low[0], box.high[0], bins[0] + 1),
+        np.linspace(box.low[1], box.high[1], bins[1] + 1),
+    )
+
+
+def histogram2d(points: FloatArray, box: Box, bins: tuple[int, int]) -> NDArray[np.int64]:
+    """Counts of ``(N, 2)`` points in a ``bins`` grid over ``box`` (points outside dropped)."""
+    ex, ey = _bins(box, bins)
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    h, _, _ = np.histogram2d(p[:, 0], p[:, 1], bins=(ex, ey))
+    return h.astype(np.int64)
+
+
+def cumulative_histograms(
+    outcomes: FloatArray, slices: Sequence[int], box: Box, bins: tuple[int, int]
+) -> NDArray[np.int64]:
+    """F1's data: ``H[s]`` = histogram of the first ``slices[s]`` outcomes, ``(S, bx, by)``."""
+    y = np.asarray(outcomes, dtype=float)
+    return np.stack([histogram2d(y[: int(n)], box, bins) for n in slices])
+
+
+def _draw_hist(ax: Axes, h: NDArray[np.int64], box: Box, bins: tuple[int, int]) -> None:
+    from matplotlib.colors import LogNorm
+
+    ex, ey = _bins(box, bins)
+    masked = np.ma.masked_equal(h.T.astype(float), 0)
+    vmax = max(float(h.max()), 1.0)
+    ax.pcolormesh(ex, ey, masked, cmap="viridis", norm=LogNorm(vmin=1, vmax=max(vmax, 1.1)))
+    ax.set_xlim(box.low[0], box.high[0])
+    ax.set_ylim(box.low[1], box.high[1])
+    ax.set_aspect("equal")
+
+
+def plot_outcome_histograms(
+    outcomes: Mapping[str, FloatArray],
+    *,
+    slices: Sequence[int],
+    box: Box,
+    bins: tuple[int, int] = (40, 40),
+    fig: Figure | None = None,
+) -> Figure:
+    """F1: one row per learner (``outcomes[learner]`` = one run's outcomes in time order), one
+    column per slice: the log-scaled histogram of the outcomes of the first ``slices[s]``
+    movements. The ``QuadMesh`` of each panel holds the counts (transposed: rows are ``y^2``)."""
+    names = list(outcomes)
+    fig = fig or _new_figure(2.4 * len(slices) + 0.6, 2.1 * len(names) + 0.4)
+    axes = _grid_axes(fig, len(names), len(slices))
+    for i, name in enumerate(names):
+        hs = cumulative_histograms(outcomes[name], slices, box, bins)
+        for j, n in enumerate(slices):
+            ax = axes[i, j]
+            _draw_hist(ax, hs[j], box, bins)
+            if i == 0:
+                ax.set_title(f"movements 1-{int(n)}", fontsize=9)
+            if j == 0:
+                ax.set_ylabel(f"{label(name)}\n$y^2$")
+            if i == len(names) - 1:
+                ax.set_xlabel("$y^1$")
+    fig.suptitle("F1: explored outcomes, cumulative (log colour scale)")
+    return fig
+
+
+def error_band(
+    errors: FloatArray, level: float = 0.95
+) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """F2's data: per column of ``(n_seeds, T)`` errors the mean and the Student-t interval
+    ``mean ± t_{(1+level)/2, n-1} s / sqrt(n)`` (the interval collapses to the mean if n = 1)."""
+    e = np.atleast_2d(np.asarray(errors, dtype=float))
+    cols = [mean_ci(e[:, t], level) for t in range(e.shape[1])]
+    mean = np.array([c[0] for c in cols])
+    lo = np.array([c[1] for c in cols])
+    hi = np.array([c[2] for c in cols])
+    if e.shape[0] < 2:
+        lo, hi = mean.copy(), mean.copy()
+    return mean, lo, hi
+
+
+def plot_error_curves(
+    curves: Mapping[str, tuple[FloatArray, FloatArray]],
+    *,
+    ax: Axes | None = None,
+    title: str | None = None,
+) -> Axes:
+    """One F2 panel: for each learner ``(movements (T,), errors (n_seeds, T))``, the mean error
+    (a line, in ``curves`` order) and its 95% interval over seeds (a shaded band)."""
+    if ax is None:
+        ax = _new_figure(5, 3.6).subplots()
+    for name, (movements, errors) in curves.items():
+        mean, lo, hi = error_band(errors)
+        n = np.atleast_2d(errors).shape[0]
+        colour = COLOURS.get(name)
+        ax.plot(movements, mean, color=colour, label=f"{label(name)} (n={n})")
+        ax.fill_between(movements, lo, hi, color=colour, alpha=0.2, lw=0)
+    ax.set_xlabel("movements")
+    ax.set_ylabel("mean benchmark error")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title)
+    return ax
+
+
+def plot_error_figure(
+    panels: Mapping[str, Mapping[str, tuple[FloatArray, FloatArray]]], *, fig: Figure | None = None
+) -> Figure:
+    """F2: one panel per task space (``panels[space]`` as in :func:`plot_error_curves`)."""
+    fig = fig or _new_figure(5.0 * len(panels), 3.8)
+    axes = fig.subplots(1, len(panels), squeeze=False, sharey=True)[0]
+    for ax, (space, curves) in zip(axes, panels.items(), strict=True):
+        plot_error_curves(curves, ax=ax, title=f"{space} task space")
+    fig.suptitle("F2: mean benchmark error, mean and 95% interval over seeds")
+    return fig
+
+
+def goal_histograms(
+    goals: Sequence[FloatArray], box: Box, bins: tuple[int, int]
+) -> NDArray[np.int64]:
+    """F3's data: one histogram per run of its goals inside ``box``, shape ``(R, bx, by)``."""
+    return np.stack([histogram2d(g, box, bins) for g in goals])
+
+
+def plot_goal_histograms(
+    goals: Mapping[str, Sequence[FloatArray]],
+    *,
+    box: Box,
+    bins: tuple[int, int] = (30, 30),
+    outside: Mapping[str, Sequence[float]] | None = None,
+    fig: Figure | None = None,
+) -> Figure:
+    """F3: one row per learner, one panel per run: histogram of its self-generated goals in
+    ``box`` (the reachable space, zoomed). ``outside[learner][k]``, if given, is the share of run
+    ``k``'s goals outside the reachable space, shown in the panel title."""
+    names = list(goals)
+    cols = max(len(v) for v in goals.values())
+    fig = fig or _new_figure(2.3 * cols + 0.6, 2.2 * len(names) + 0.4)
+    axes = _grid_axes(fig, len(names), cols)
+    for i, name in enumerate(names):
+        runs = list(goals[name])
+        hs = goal_histograms(runs, box, bins) if runs else np.zeros((0, *bins), dtype=np.int64)
+        for j in range(cols):
+            ax = axes[i, j]
+            if j >= len(hs):
+                ax.set_axis_off()
+                continue
+            _draw_hist(ax, hs[j], box, bins)
+            t = f"run {j}"
+            if outside is not None:
+                t += f": {outside[name][j]:.0%} outside"
+            ax.set_title(t, fontsize=8)
+            if j == 0:
+                ax.set_ylabel(f"{label(name)}\n$y^2$")
+            if i == len(names) - 1:
+                ax.set_xlabel("$y^1$")
+    fig.suptitle("F3: self-generated goals, large task space\n(zoomed on the reachable space)")
+    return fig
+
+
+def plot_sets_map(
+    benchmark: BenchmarkSet,
+    teaching: TeachingSet | None = None,
+    *,
+    reachable: FloatArray | None = None,
+    ax: Axes | None = None,
+) -> Axes:
+    """F4: the benchmark and teaching sets, drawn by ``sgim.plots_sets.plot_sets``; if that module
+    is missing, the benchmark goals and occupied cells only (``teaching`` ignored)."""
+    if ax is None:
+        ax = _new_figure(6, 4.5).subplots()
+    try:
+        from sgim.plots_sets import plot_sets
+    except ImportError:
+        g = benchmark.goals
+        ax.scatter(g[:, 0], g[:, 1], s=9, c="tab:blue", label=f"benchmark ({len(g)} goals)")
+        ax.set_aspect("equal")
+        ax.legend(fontsize=8)
+    else:
+        plot_sets(benchmark, teaching, reachable, ax=ax)
+    ax.set_title("F4: benchmark and teaching sets")
+    return ax
+
+
+def zoom_box(benchmark: BenchmarkSet, margin: float = 0.1) -> Box:
+    """The benchmark grid's box (the apparent reachable space) widened by ``margin`` per side."""
+    box = benchmark.grid.box
+    pad = margin * box.size
+    return Box(box.low - pad, box.high + pad)
+
+
+__all__ = [
+    "cumulative_histograms",
+    "error_band",
+    "goal_histograms",
+    "histogram2d",
+    "plot_error_curves",
+    "plot_error_figure",
+    "plot_goal_histograms",
+    "plot_outcome_histograms",
+    "plot_sets_map",
+    "zoom_box",
+]

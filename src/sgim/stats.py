@@ -1,0 +1,769 @@
+"""Statistics for the paper's claims C1-C6 (SPEC §8), computed from a sweep's saved runs.
+
+Every comparison between two conditions is a one-sided Welch t-test (the statistic and
+Welch-Satterthwaite degrees of freedom of ``scipy.stats.ttest_ind(equal_var=False)``, p from
+``scipy.stats.t``; exact when a sample is constant) on one number per run, with the difference
+of means, its percentile bootstrap 95% interval (runs resampled with replacement within each
+condition, from an explicit ``numpy.random.Generator``) and Hedges' ``g``. A claim *holds* when
+all of its tests reject at ``alpha`` (default 0.05) in the direction the paper states and its
+stated thresholds are met; it is *not tested* when a condition it needs has fewer than 2
+complete runs.
+
+Measures (``n_occ`` occupied benchmark cells, the estimate of the reachable space, SPEC §5):
+
+- concentration (C1): the share of a run's outcomes within the disc of radius ``r`` around the
+  peak of the pooled random outcomes, ``r`` chosen so the disc covers ``area_fraction`` (0.1) of
+  the reachable area ``n_occ * cell_area``; the peak is the occupied cell centre with the most
+  pooled random outcomes within ``r``. Uniform exploration of the reachable space would give the
+  share ``u`` = fraction of occupied cell centres inside the disc; C1 holds when the mean share is
+  significantly above ``c1_min_ratio * u`` (default twice uniform; one-sample t-test).
+- uniformity (C2): normalised entropy ``H = -Σ p_c log p_c / log n_occ`` of a run's outcomes over
+  the occupied cells (1: uniform); coverage: the last evaluation's coverage (SPEC §6).
+- isolated region (C3): the candidate regions are the teaching set's demonstrated outcomes
+  ``y_demo`` (the places a teacher can show; if the teaching set is not given, the demonstrations
+  recorded in the teaching runs' traces); the isolated one is the candidate with the fewest
+  *held-out* random outcomes within ``c3_radius`` (default: the teaching cell's half-diagonal,
+  the teacher's own "reached" tolerance; without a teaching set the larger side of a benchmark
+  cell). Held-out = the random runs of the task spaces not tested
+  (random babbling ignores the task space, so ``random-large`` is an independent sample of the same
+  process); with no such runs the tested random runs are used and the claim says so. Per run: the
+  share of its outcomes within ``c3_radius`` of that centre.
+- errors (C4, C5): the mean benchmark error at the last evaluation. C5's second part is the
+  contrast ``(SAGG_L - SGIM_L) - (SAGG_S - SGIM_S) > 0`` with a Welch-Satterthwaite t-test.
+- goals (C6): the share of self-generated goals (``goal_mode`` 1-3, i.e. not imitation) whose
+  benchmark cell is occupied. Held when SGIM-D's share is significantly above SAGG-RIAC's, SGIM-D's
+  mean share is at least ``c6_min_fraction`` (0.5, "most goals") and SAGG-RIAC's below it.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+from scipy import stats as sps
+from scipy.spatial import cKDTree
+
+from sgim.sets import BenchmarkSet, TeachingSet
+from sgim.spaces import FloatArray
+from sgim.sweep import RunRecord, group_runs
+
+Alternative = Literal["greater", "less", "two-sided"]
+Verdict = Literal["held", "not held", "not tested"]
+
+#: claim id -> the paper's statement (SPEC §8)
+CLAIMS: dict[str, str] = {
+    "C1": "random actions concentrate around one natural outcome",
+    "C2": "SAGG-RIAC explores more, and more uniformly, than random",
+    "C3": "SGIM-D reaches an isolated region that random and SAGG-RIAC miss",
+    "C4": "small task space: SGIM-D error < SAGG-RIAC and < demonstrations-only",
+    "C5": "error grows with the task space size, and SGIM-D's advantage over SAGG-RIAC is larger "
+    "in the large space",
+    "C6": "large task space: SGIM-D's goals concentrate in the reachable space, SAGG-RIAC's do not",
+}
+
+
+@dataclass(frozen=True)
+class StatsOptions:
+    alpha: float = 0.05
+    n_boot: int = 5000
+    #: C1: the disc around the peak covers this fraction of the reachable area
+    area_fraction: float = 0.1
+    #: C1: the disc's share must exceed this multiple of the uniform share
+    c1_min_ratio: float = 2.0
+    #: C3: radius of the isolated region; None = the larger side of a benchmark cell
+    c3_radius: float | None = None
+    #: C6: "most goals" threshold
+    c6_min_fraction: float = 0.5
+
+    def __post_init__(self) -> None:
+        if not 0 < self.alpha < 1:
+            raise ValueError(f"alpha must be in (0, 1), got {self.alpha}")
+        if self.n_boot < 100:
+            raise ValueError(f"n_boot must be >= 100, got {self.n_boot}")
+        if not 0 < self.area_fraction < 1:
+            raise ValueError(f"area_fraction must be in (0, 1), got {self.area_fraction}")
+        if self.c3_radius is not None and not self.c3_radius > 0:
+            raise ValueError(f"c3_radius must be > 0, got {self.c3_radius}")
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """One statistical test: ``estimate`` is ``mean_a - mean_b`` (or ``mean_a - reference``)."""
+
+    description: str
+    test: str
+    alternative: Alternative
+    n_a: int
+    mean_a: float
+    mean_b: float
+    estimate: float
+    ci_low: float
+    ci_high: float
+    statistic: float
+    df: float
+    p_value: float
+    #: Hedges' g for two samples; (mean - reference) / sd for one sample
+    effect_size: float
+    n_b: int = 0
+
+    def significant(self, alpha: float) -> bool:
+        return bool(np.isfinite(self.p_value) and self.p_value < alpha)
+
+
+@dataclass(frozen=True)
+class Claim:
+    """A claim's verdict with its tests and the numbers behind it."""
+
+    id: str
+    statement: str
+    verdict: Verdict
+    summary: str
+    tests: tuple[Comparison, ...] = ()
+    numbers: dict[str, float | str] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class ConditionSummary:
+    """Final error and coverage of one condition, mean and 95% t-interval over runs."""
+
+    learner: str
+    task_space: str
+    n: int
+    error_mean: float
+    error_ci: tuple[float, float]
+    coverage_mean: float
+    coverage_ci: tuple[float, float]
+
+
+# ----------------------------------------------------------------------------------------------
+# tests
+
+
+def mean_ci(x: Sequence[float] | FloatArray, level: float = 0.95) -> tuple[float, float, float]:
+    """Mean and Student-t interval ``mean ± t_{(1+level)/2, n-1} s / sqrt(n)`` (NaN for n < 2)."""
+    a = np.asarray(x, dtype=float)
+    m = float(a.mean()) if a.size else math.nan
+    if a.size < 2:
+        return m, math.nan, math.nan
+    half = float(sps.t.ppf((1 + level) / 2, a.size - 1) * a.std(ddof=1) / math.sqrt(a.size))
+    return m, m - half, m + half
+
+
+def _boot_means(x: FloatArray, n_boot: int, rng: np.random.Generator) -> FloatArray:
+    idx = rng.integers(0, x.size, size=(n_boot, x.size))
+    return np.asarray(x[idx].mean(axis=1), dtype=float)
+
+
+def _p_from_t(t: float, df: float, alternative: Alternative) -> float:
+    if alternative == "greater":
+        return float(sps.t.sf(t, df))
+    if alternative == "less":
+        return float(sps.t.cdf(t, df))
+    return float(2 * sps.t.sf(abs(t), df))
+
+
+def _degenerate_p(diff: float, alternative: Alternative) -> float:
+    """p-value when every sample has zero variance: the difference is exact."""
+    if diff == 0:
+        return 1.0
+    if alternative == "two-sided":
+        return 0.0
+    return 0.0 if (diff > 0) == (alternative == "greater") else 1.0
+
+
+def welch(
+    a: Sequence[float] | FloatArray,
+    b: Sequence[float] | FloatArray,
+    *,
+    alternative: Alternative,
+    rng: np.random.Generator,
+    n_boot: int = 5000,
+    description: str = "",
+) -> Comparison:
+    """Welch's t-test of ``mean(a) - mean(b)`` with a bootstrap 95% interval and Hedges' g."""
+    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if x.size < 2 or y.size < 2:
+        raise ValueError(f"welch: need >= 2 values per sample, got {x.size} and {y.size}")
+    diff = float(x.mean() - y.mean())
+    vx, vy = float(x.var(ddof=1)), float(y.var(ddof=1))
+    se2 = vx / x.size + vy / y.size
+    if se2 == 0:
+        t, df, p = (
+            (math.copysign(math.inf, diff) if diff else 0.0),
+            math.nan,
+            _degenerate_p(diff, alternative),
+        )
+    else:  # as scipy.stats.ttest_ind(equal_var=False), without its warning for constant samples
+        t = diff / math.sqrt(se2)
+        df = se2**2 / ((vx / x.size) ** 2 / (x.size - 1) + (vy / y.size) ** 2 / (y.size - 1))
+        p = _p_from_t(t, df, alternative)
+    boots = _boot_means(x, n_boot, rng) - _boot_means(y, n_boot, rng)
+    lo, hi = np.quantile(boots, [0.025, 0.975])
+    n = x.size + y.size
+    sp = math.sqrt(((x.size - 1) * vx + (y.size - 1) * vy) / (n - 2))
+    g = (
+        diff / sp * (1 - 3 / (4 * n - 9))
+        if sp > 0
+        else math.copysign(math.inf, diff)
+        if diff
+        else 0.0
+    )
+    return Comparison(
+        description,
+        "Welch t",
+        alternative,
+        int(x.size),
+        float(x.mean()),
+        float(y.mean()),
+        diff,
+        float(lo),
+        float(hi),
+        t,
+        float(df),
+        p,
+        float(g),
+        n_b=int(y.size),
+    )
+
+
+def one_sample(
+    a: Sequence[float] | FloatArray,
+    reference: float,
+    *,
+    alternative: Alternative,
+    rng: np.random.Generator,
+    n_boot: int = 5000,
+    description: str = "",
+) -> Comparison:
+    """One-sample t-test of ``mean(a) - reference``, bootstrap 95% interval, ``(m - ref) / sd``."""
+    x = np.asarray(a, dtype=float)
+    if x.size < 2:
+        raise ValueError(f"one_sample: need >= 2 values, got {x.size}")
+    diff = float(x.mean() - reference)
+    sd = float(x.std(ddof=1))
+    if sd == 0:
+        t, p = (math.copysign(math.inf, diff) if diff else 0.0), _degenerate_p(diff, alternative)
+    else:
+        t = diff / (sd / math.sqrt(x.size))
+        p = _p_from_t(t, x.size - 1, alternative)
+    lo, hi = np.quantile(_boot_means(x, n_boot, rng) - reference, [0.025, 0.975])
+    eff = diff / sd if sd > 0 else (math.copysign(math.inf, diff) if diff else 0.0)
+    return Comparison(
+        description,
+        "one-sample t",
+        alternative,
+        int(x.size),
+        float(x.mean()),
+        float(reference),
+        diff,
+        float(lo),
+        float(hi),
+        float(t),
+        float(x.size - 1),
+        p,
+        float(eff),
+    )
+
+
+def welch_contrast(
+    groups: Sequence[Sequence[float] | FloatArray],
+    weights: Sequence[float],
+    *,
+    alternative: Alternative,
+    rng: np.random.Generator,
+    n_boot: int = 5000,
+    description: str = "",
+) -> Comparison:
+    """t-test of the contrast ``L = Σ w_i mean_i`` with unequal variances.
+
+    ``se^2 = Σ w_i^2 s_i^2 / n_i``; Welch-Satterthwaite
+    ``df = se^4 / Σ (w_i^2 s_i^2 / n_i)^2 / (n_i - 1)``.
+    ``mean_a`` holds ``L``; the effect size is ``L`` over the pooled within-group sd.
+    """
+    xs = [np.asarray(g, dtype=float) for g in groups]
+    if len(xs) != len(weights) or any(x.size < 2 for x in xs):
+        raise ValueError("welch_contrast: need one weight per group and >= 2 values per group")
+    w = np.asarray(weights, dtype=float)
+    est = float(sum(wi * x.mean() for wi, x in zip(w, xs, strict=True)))
+    terms = [wi**2 * x.var(ddof=1) / x.size for wi, x in zip(w, xs, strict=True)]
+    se2 = float(sum(terms))
+    if se2 == 0:
+        t, df, p = (
+            (math.copysign(math.inf, est) if est else 0.0),
+            math.nan,
+            _degenerate_p(est, alternative),
+        )
+    else:
+        df = se2**2 / sum(tm**2 / (x.size - 1) for tm, x in zip(terms, xs, strict=True))
+        t = est / math.sqrt(se2)
+        p = _p_from_t(t, df, alternative)
+    boots = sum(wi * _boot_means(x, n_boot, rng) for wi, x in zip(w, xs, strict=True))
+    lo, hi = np.quantile(np.asarray(boots), [0.025, 0.975])
+    dof = sum(x.size - 1 for x in xs)
+    sp = math.sqrt(sum((x.size - 1) * x.var(ddof=1) for x in xs) / dof)
+    eff = est / sp if sp > 0 else (math.copysign(math.inf, est) if est else 0.0)
+    n = sum(x.size for x in xs)
+    return Comparison(
+        description,
+        "Welch contrast",
+        alternative,
+        int(n),
+        est,
+        0.0,
+        est,
+        float(lo),
+        float(hi),
+        float(t),
+        float(df),
+        p,
+        float(eff),
+    )
+
+
+# ----------------------------------------------------------------------------------------------
+# measures
+
+
+def occupied_cells(benchmark: BenchmarkSet) -> np.ndarray:
+    """Flat indices of the occupied benchmark cells (the reachable-space estimate)."""
+    return np.unique(benchmark.cells)
+
+
+def cell_centres(benchmark: BenchmarkSet, cells: np.ndarray) -> FloatArray:
+    grid = benchmark.grid
+    ij = np.stack(np.unravel_index(cells, grid.shape), axis=1).astype(float)
+    step = grid.box.size / np.asarray(grid.shape)
+    return np.asarray(grid.box.low + (ij + 0.5) * step, dtype=float)
+
+
+def cell_counts(points: FloatArray, benchmark: BenchmarkSet) -> np.ndarray:
+    """Number of ``points`` in each occupied benchmark cell (others are dropped)."""
+    occ = occupied_cells(benchmark)
+    idx = benchmark.grid.index(points) if len(points) else np.zeros(0, dtype=np.int64)
+    pos = np.searchsorted(occ, idx)
+    pos = np.clip(pos, 0, len(occ) - 1)
+    hit = occ[pos] == idx
+    return np.bincount(pos[hit], minlength=len(occ))
+
+
+def normalised_entropy(counts: np.ndarray) -> float:
+    """``-Σ p log p / log K`` over ``K`` cells (``p = counts / Σ counts``); 0 if nothing."""
+    total = counts.sum()
+    if total == 0 or len(counts) < 2:
+        return 0.0
+    p = counts[counts > 0] / total
+    return float(-(p * np.log(p)).sum() / math.log(len(counts)))
+
+
+def share_within(points: FloatArray, centre: FloatArray, radius: float) -> float:
+    if len(points) == 0:
+        return 0.0
+    return float(np.mean(np.linalg.norm(points - centre, axis=1) <= radius))
+
+
+def in_reachable(points: FloatArray, benchmark: BenchmarkSet) -> np.ndarray:
+    """Whether each point lies in an occupied benchmark cell."""
+    if len(points) == 0:
+        return np.zeros(0, dtype=bool)
+    return np.isin(benchmark.grid.index(points), occupied_cells(benchmark))
+
+
+def self_generated_goals(trace: Mapping[str, np.ndarray]) -> FloatArray:
+    """Goals chosen by the goal self-generation module (``goal_mode`` 1-3)."""
+    goals = np.asarray(trace["goals"], dtype=float)
+    mode = np.asarray(trace["goal_mode"])
+    keep = (mode > 0) & np.all(np.isfinite(goals), axis=1)
+    return goals[keep]
+
+
+def demonstration_outcomes(runs: Sequence[RunRecord]) -> FloatArray:
+    """The distinct demonstrated outcomes ``y_demo`` received by ``runs`` (by teaching source)."""
+    seen: dict[tuple[float, ...], FloatArray] = {}
+    for r in runs:
+        for y, src in zip(r.trace["demo_outcomes"], r.trace["demo_source"], strict=True):
+            key = (float(src),) if src >= 0 else tuple(np.round(y, 9))
+            seen.setdefault(key, np.asarray(y, dtype=float))
+    if not seen:
+        return np.zeros((0, 0))
+    return np.asarray([seen[k] for k in sorted(seen)])
+
+
+def concentration_disc(
+    random_outcomes: FloatArray, benchmark: BenchmarkSet, area_fraction: float
+) -> tuple[FloatArray, float, float]:
+    """C1's disc: ``(peak, radius, uniform share)`` (module docstring)."""
+    occ = occupied_cells(benchmark)
+    centres = cell_centres(benchmark, occ)
+    cell_area = float(np.prod(benchmark.grid.box.size / np.asarray(benchmark.grid.shape)))
+    radius = math.sqrt(area_fraction * len(occ) * cell_area / math.pi)
+    near = cKDTree(random_outcomes).query_ball_point(centres, radius, return_length=True)
+    peak = centres[int(np.argmax(near))]
+    uniform = float(np.mean(np.linalg.norm(centres - peak, axis=1) <= radius))
+    return peak, radius, uniform
+
+
+# ----------------------------------------------------------------------------------------------
+# claims
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.3g}"
+
+
+def _p(t: Comparison) -> str:
+    return f"p={t.p_value:.2g}"
+
+
+class _Groups:
+    """Complete runs by condition, with what every claim needs."""
+
+    def __init__(
+        self,
+        runs: Sequence[RunRecord],
+        bench: BenchmarkSet,
+        opt: StatsOptions,
+        rng: np.random.Generator,
+        teaching: TeachingSet | None,
+    ) -> None:
+        self.by = group_runs([r for r in runs if r.complete])
+        self.bench, self.opt, self.rng, self.teaching = bench, opt, rng, teaching
+
+    def get(self, learner: str, task_space: str) -> list[RunRecord]:
+        return self.by.get((learner, task_space), [])
+
+    def missing(self, *needs: tuple[str, str]) -> list[str]:
+        return [f"{lr}-{ts}" for lr, ts in needs if len(self.get(lr, ts)) < 2]
+
+
+def _not_tested(cid: str, missing: list[str]) -> Claim:
+    return Claim(
+        cid, CLAIMS[cid], "not tested", f"needs >= 2 complete runs of {', '.join(missing)}"
+    )
+
+
+def _verdict(ok: bool) -> Verdict:
+    return "held" if ok else "not held"
+
+
+def claim_c1(g: _Groups) -> Claim:
+    bench, opt, rng = g.bench, g.opt, g.rng
+    space = "small" if len(g.get("random", "small")) >= 2 else "large"
+    if miss := g.missing(("random", space)):
+        return _not_tested("C1", miss)
+    runs = g.get("random", space)
+    outcomes = [np.asarray(r.trace["outcomes"]) for r in runs]
+    peak, radius, uniform = concentration_disc(np.concatenate(outcomes), bench, opt.area_fraction)
+    shares = [share_within(y, peak, radius) for y in outcomes]
+    ent = [normalised_entropy(cell_counts(y, bench)) for y in outcomes]
+    t = one_sample(
+        shares,
+        opt.c1_min_ratio * uniform,
+        alternative="greater",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description=f"share of random outcomes near the peak > {opt.c1_min_ratio:g} x uniform",
+    )
+    ratio = t.mean_a / uniform if uniform > 0 else math.inf
+    summary = (
+        f"{_fmt(t.mean_a)} of random outcomes lie within r={_fmt(radius)} of "
+        f"({peak[0]:.2f}, {peak[1]:.2f}), {_fmt(ratio)}x the uniform share "
+        f"{_fmt(uniform)} ({_p(t)}); normalised entropy {_fmt(float(np.mean(ent)))}"
+    )
+    return Claim(
+        "C1",
+        CLAIMS["C1"],
+        _verdict(t.significant(opt.alpha)),
+        summary,
+        (t,),
+        {
+            "peak_x": float(peak[0]),
+            "peak_y": float(peak[1]),
+            "radius": radius,
+            "uniform_share": uniform,
+            "share": t.mean_a,
+            "ratio": ratio,
+            "entropy": float(np.mean(ent)),
+            "task_space": space,
+        },
+    )
+
+
+def claim_c2(g: _Groups) -> Claim:
+    bench, opt, rng = g.bench, g.opt, g.rng
+    if miss := g.missing(("random", "small"), ("sagg-riac", "small")):
+        return _not_tested("C2", miss)
+    rnd, sr = g.get("random", "small"), g.get("sagg-riac", "small")
+    cov = welch(
+        [r.final_coverage for r in sr],
+        [r.final_coverage for r in rnd],
+        alternative="greater",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="final coverage: SAGG-RIAC > random (small)",
+    )
+
+    def ent(runs: list[RunRecord]) -> list[float]:
+        return [
+            normalised_entropy(cell_counts(np.asarray(r.trace["outcomes"]), bench)) for r in runs
+        ]
+
+    uni = welch(
+        ent(sr),
+        ent(rnd),
+        alternative="greater",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="normalised outcome entropy: SAGG-RIAC > random (small)",
+    )
+    ok = cov.significant(opt.alpha) and uni.significant(opt.alpha)
+    summary = (
+        f"coverage {_fmt(cov.mean_a)} vs {_fmt(cov.mean_b)} ({_p(cov)}); entropy "
+        f"{_fmt(uni.mean_a)} vs {_fmt(uni.mean_b)} ({_p(uni)})"
+    )
+    return Claim("C2", CLAIMS["C2"], _verdict(ok), summary, (cov, uni))
+
+
+def claim_c3(g: _Groups) -> Claim:
+    bench, opt, rng = g.bench, g.opt, g.rng
+    if miss := g.missing(("random", "small"), ("sagg-riac", "small"), ("sgim-d", "small")):
+        return _not_tested("C3", miss)
+    if g.teaching is not None:
+        candidates = np.asarray(g.teaching.outcomes, dtype=float)
+        default_radius = g.teaching.cell_half_diagonal
+    else:
+        taught = [r for (lr, _), rs in g.by.items() if lr in ("sgim-d", "demos-only") for r in rs]
+        candidates = demonstration_outcomes(taught)
+        default_radius = float(np.max(bench.grid.box.size / np.asarray(bench.grid.shape)))
+    if len(candidates) == 0:
+        return Claim("C3", CLAIMS["C3"], "not tested", "no demonstrations in the teaching runs")
+    held_out = [r for (lr, ts), rs in g.by.items() if lr == "random" and ts != "small" for r in rs]
+    circular = not held_out
+    reference = np.concatenate(
+        [np.asarray(r.trace["outcomes"]) for r in (held_out or g.get("random", "small"))]
+    )
+    radius = opt.c3_radius or default_radius
+    density = [share_within(reference, c, radius) for c in candidates]
+    lowest = np.flatnonzero(np.asarray(density) == min(density))
+    far = np.linalg.norm(candidates[lowest] - reference.mean(axis=0), axis=1)
+    centre = candidates[int(lowest[np.argmax(far)])]
+
+    def hits(learner: str) -> list[float]:
+        return [
+            share_within(np.asarray(r.trace["outcomes"]), centre, radius)
+            for r in g.get(learner, "small")
+        ]
+
+    def reached(learner: str) -> float:
+        return float(np.mean([h > 0 for h in hits(learner)]))
+
+    sg = hits("sgim-d")
+    t_r = welch(
+        sg,
+        hits("random"),
+        alternative="greater",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="share of outcomes in the isolated region: SGIM-D > random (small)",
+    )
+    t_s = welch(
+        sg,
+        hits("sagg-riac"),
+        alternative="greater",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="share of outcomes in the isolated region: SGIM-D > SAGG-RIAC (small)",
+    )
+    ok = t_r.significant(opt.alpha) and t_s.significant(opt.alpha)
+    summary = (
+        f"region ({centre[0]:.2f}, {centre[1]:.2f}) r={_fmt(radius)}"
+        f"{' (defined on the tested random runs)' if circular else ''}: share of outcomes "
+        f"SGIM-D {_fmt(t_r.mean_a)}, random {_fmt(t_r.mean_b)} ({_p(t_r)}), SAGG-RIAC "
+        f"{_fmt(t_s.mean_b)} ({_p(t_s)}); runs reaching it {reached('sgim-d'):.0%} / "
+        f"{reached('random'):.0%} / {reached('sagg-riac'):.0%}"
+    )
+    return Claim(
+        "C3",
+        CLAIMS["C3"],
+        _verdict(ok),
+        summary,
+        (t_r, t_s),
+        {
+            "centre_x": float(centre[0]),
+            "centre_y": float(centre[1]),
+            "radius": radius,
+            "reference_share": float(min(density)),
+            "candidates": float(len(candidates)),
+            "reference": "tested random runs" if circular else "held-out random runs",
+        },
+    )
+
+
+def _errors(runs: list[RunRecord]) -> list[float]:
+    return [r.final_error for r in runs]
+
+
+def claim_c4(g: _Groups) -> Claim:
+    opt, rng = g.opt, g.rng
+    if miss := g.missing(("sgim-d", "small"), ("sagg-riac", "small"), ("demos-only", "small")):
+        return _not_tested("C4", miss)
+    sg = _errors(g.get("sgim-d", "small"))
+    t1 = welch(
+        sg,
+        _errors(g.get("sagg-riac", "small")),
+        alternative="less",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="final error: SGIM-D < SAGG-RIAC (small)",
+    )
+    t2 = welch(
+        sg,
+        _errors(g.get("demos-only", "small")),
+        alternative="less",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="final error: SGIM-D < demonstrations-only (small)",
+    )
+    ok = t1.significant(opt.alpha) and t2.significant(opt.alpha)
+    summary = (
+        f"final error SGIM-D {_fmt(t1.mean_a)}, SAGG-RIAC {_fmt(t1.mean_b)} ({_p(t1)}), "
+        f"demos-only {_fmt(t2.mean_b)} ({_p(t2)})"
+    )
+    return Claim("C4", CLAIMS["C4"], _verdict(ok), summary, (t1, t2))
+
+
+def claim_c5(g: _Groups) -> Claim:
+    opt, rng = g.opt, g.rng
+    needs = [(lr, ts) for lr in ("sagg-riac", "sgim-d") for ts in ("small", "large")]
+    if miss := g.missing(*needs):
+        return _not_tested("C5", miss)
+    e = {k: _errors(g.get(*k)) for k in needs}
+    grow_sr = welch(
+        e["sagg-riac", "large"],
+        e["sagg-riac", "small"],
+        alternative="greater",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="SAGG-RIAC final error: large > small",
+    )
+    grow_sg = welch(
+        e["sgim-d", "large"],
+        e["sgim-d", "small"],
+        alternative="greater",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="SGIM-D final error: large > small",
+    )
+    inter = welch_contrast(
+        [
+            e["sagg-riac", "large"],
+            e["sgim-d", "large"],
+            e["sagg-riac", "small"],
+            e["sgim-d", "small"],
+        ],
+        [1.0, -1.0, -1.0, 1.0],
+        alternative="greater",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="(SAGG-RIAC - SGIM-D) error: large - small > 0",
+    )
+    tests = (grow_sr, grow_sg, inter)
+    ok = all(t.significant(opt.alpha) for t in tests)
+    adv_s = float(np.mean(e["sagg-riac", "small"]) - np.mean(e["sgim-d", "small"]))
+    adv_l = float(np.mean(e["sagg-riac", "large"]) - np.mean(e["sgim-d", "large"]))
+    summary = (
+        f"SAGG-RIAC {_fmt(grow_sr.mean_b)} -> {_fmt(grow_sr.mean_a)} ({_p(grow_sr)}), "
+        f"SGIM-D {_fmt(grow_sg.mean_b)} -> {_fmt(grow_sg.mean_a)} ({_p(grow_sg)}); "
+        f"SGIM-D's advantage {_fmt(adv_s)} small, {_fmt(adv_l)} large ({_p(inter)})"
+    )
+    return Claim(
+        "C5",
+        CLAIMS["C5"],
+        _verdict(ok),
+        summary,
+        tests,
+        {"advantage_small": adv_s, "advantage_large": adv_l},
+    )
+
+
+def claim_c6(g: _Groups) -> Claim:
+    bench, opt, rng = g.bench, g.opt, g.rng
+    if miss := g.missing(("sgim-d", "large"), ("sagg-riac", "large")):
+        return _not_tested("C6", miss)
+
+    def shares(learner: str) -> list[float]:
+        out = []
+        for r in g.get(learner, "large"):
+            goals = self_generated_goals(r.trace)
+            out.append(float(in_reachable(goals, bench).mean()) if len(goals) else 0.0)
+        return out
+
+    t = welch(
+        shares("sgim-d"),
+        shares("sagg-riac"),
+        alternative="greater",
+        rng=rng,
+        n_boot=opt.n_boot,
+        description="share of self-generated goals in the reachable space: SGIM-D > "
+        "SAGG-RIAC (large)",
+    )
+    ok = t.significant(opt.alpha) and t.mean_a >= opt.c6_min_fraction > t.mean_b
+    summary = (
+        f"self-generated goals in the reachable space: SGIM-D {_fmt(t.mean_a)}, SAGG-RIAC "
+        f"{_fmt(t.mean_b)} ({_p(t)}; 'most' = >= {opt.c6_min_fraction:g})"
+    )
+    return Claim(
+        "C6",
+        CLAIMS["C6"],
+        _verdict(ok),
+        summary,
+        (t,),
+        {"sgim_share": t.mean_a, "sagg_share": t.mean_b},
+    )
+
+
+def evaluate_claims(
+    runs: Sequence[RunRecord],
+    benchmark: BenchmarkSet,
+    rng: np.random.Generator,
+    options: StatsOptions | None = None,
+    *,
+    teaching: TeachingSet | None = None,
+) -> list[Claim]:
+    """C1-C6 from the complete runs (module docstring); bootstrap draws come from ``rng``.
+
+    ``teaching``: the teaching set the scripted teacher used (C3's candidate regions and radius);
+    without it the demonstrations recorded in the teaching runs' traces are used.
+    """
+    g = _Groups(runs, benchmark, options or StatsOptions(), rng, teaching)
+    return [f(g) for f in (claim_c1, claim_c2, claim_c3, claim_c4, claim_c5, claim_c6)]
+
+
+def summarise_conditions(runs: Sequence[RunRecord]) -> list[ConditionSummary]:
+    """Per condition: final error and coverage, mean and 95% t-interval over complete runs."""
+    out = []
+    for (learner, space), rs in group_runs([r for r in runs if r.complete]).items():
+        em, el, eh = mean_ci(_errors(rs))
+        cm, cl, ch = mean_ci([r.final_coverage for r in rs])
+        out.append(ConditionSummary(learner, space, len(rs), em, (el, eh), cm, (cl, ch)))
+    return out
+
+
+__all__ = [
+    "CLAIMS",
+    "Claim",
+    "ConditionSummary",
+    "StatsOptions",
+    "Comparison",
+    "cell_counts",
+    "concentration_disc",
+    "evaluate_claims",
+    "mean_ci",
+    "normalised_entropy",
+    "one_sample",
+    "summarise_conditions",
+    "welch",
+    "welch_contrast",
+]
