@@ -61,4 +61,4 @@ def _construct(cls: Any, name: str, preset: dict[str, Any], params: dict[str, An
     except (TypeError, ValueError) as exc:
         raise ValueError(f"env ({name}): {exc}") from None
     env.name = name
-    return env  # type: ignore[no-any-return]
+    return env

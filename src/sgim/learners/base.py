@@ -15,6 +15,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 from numpy.typing import NDArray
 
+from sgim.competence import competence
 from sgim.envs.base import Outcomes
 from sgim.memory import Memory
 from sgim.spaces import FloatArray
@@ -77,6 +78,17 @@ class Learner(Protocol):
     def state(self) -> dict[str, Any]: ...
 
     def load_state(self, state: dict[str, Any]) -> None: ...
+
+
+def attempt_competences(
+    goals: FloatArray, outcomes: FloatArray, rest: FloatArray, eps_sim: float
+) -> FloatArray:
+    """``γ(y_g)`` of each movement (SPEC §1); NaN for movements without a goal."""
+    gamma = np.full(len(goals), np.nan)
+    has_goal = ~np.isnan(goals[:, 0])
+    if np.any(has_goal):
+        gamma[has_goal] = competence(goals[has_goal], outcomes[has_goal], rest, eps_sim=eps_sim)
+    return gamma
 
 
 def no_goals(b: int, n_y: int) -> FloatArray:

@@ -18,11 +18,17 @@ from typing import Any
 
 import numpy as np
 
-from sgim.competence import competence
 from sgim.envs.base import Outcomes
 from sgim.interest import GoalMode, InterestModel, InterestParams
 from sgim.inverse import InverseModel
-from sgim.learners.base import Proposal, Strategy, codes, rng_state, set_rng_state
+from sgim.learners.base import (
+    Proposal,
+    Strategy,
+    attempt_competences,
+    codes,
+    rng_state,
+    set_rng_state,
+)
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 
@@ -95,16 +101,9 @@ class SaggRiac:
     def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray:
         y = outcomes.outcomes
         self.memory.add(proposal.actions, y)
-        gamma = np.full(len(proposal), np.nan)
-        has_goal = ~np.isnan(proposal.goals[:, 0])
-        if np.any(has_goal):
-            gamma[has_goal] = competence(
-                proposal.goals[has_goal],
-                y[has_goal],
-                self.rest_outcome,
-                eps_sim=self.params.eps_sim,
-            )
-            for g, c in zip(proposal.goals[has_goal], gamma[has_goal], strict=True):
+        gamma = attempt_competences(proposal.goals, y, self.rest_outcome, self.params.eps_sim)
+        for g, c in zip(proposal.goals, gamma, strict=True):
+            if not np.isnan(c):
                 self.interest.update(g, float(c))
         return gamma
 

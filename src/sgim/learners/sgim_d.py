@@ -46,6 +46,7 @@ from sgim.learners.base import (
     Learner,
     Proposal,
     Strategy,
+    attempt_competences,
     codes,
     no_goals,
     rng_state,
@@ -380,15 +381,7 @@ class DemosOnly:
     def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray:
         y = outcomes.outcomes
         self.memory.add(proposal.actions, y)
-        gamma = np.full(len(proposal), np.nan)
-        has_goal = ~np.isnan(proposal.goals[:, 0])
-        if np.any(has_goal):
-            gamma[has_goal] = competence(
-                proposal.goals[has_goal],
-                y[has_goal],
-                self.rest_outcome,
-                eps_sim=self.params.eps_sim,
-            )
+        gamma = attempt_competences(proposal.goals, y, self.rest_outcome, self.params.eps_sim)
         self.tutoring.movements += len(proposal)
         return gamma
 
