@@ -1,0 +1,530 @@
+"""``FishingRod``: the paper's fishing experiment (§5) behind the ``Environment`` protocol.
+
+``execute(actions (B, 24), rng)`` decodes each action into Bezier joint trajectories
+(``controller``), adds control noise, and rolls the casts out in MuJoCo (``model``) with
+``mujoco.rollout`` on ``threads`` threads, in chunks of steps, stopping each cast at its landing:
+the first step at which the hook's height ``z`` becomes ``<= 0``. The outcome is the hook's
+``(x, y)`` at the crossing (linear interpolation between the two steps around it), normalised by
+``y = (xy - NORM_CENTRE) / NORM_HALF_SPAN``.
+
+Determinism: every cast starts from the same stored state (``mjSTATE_FULLPHYSICS``, the rest
+posture settled once at construction) and the model has no constraint, so there is no solver
+warm-start or other hidden state: a cast's trajectory depends only on its action and noise, not on
+the thread that runs it, the batch it is in or the chunking. All noise for a batch is drawn from
+``rng`` up front, in row order.
+
+Flags (``Status``); the outcome of a flagged cast is ``rest_outcome``:
+
+- ``INFEASIBLE_START``: the rest posture is infeasible (outside ``POSTURE_LIMITS``, or the rod tip
+  or hook within ``CLEARANCE`` of the water once settled), so every cast is flagged; or the hook
+  touched the water during the wind-up, before the Bezier stroke began;
+- ``DIVERGED``: a non-finite state, a joint speed above ``MAX_SPEED`` or a MuJoCo warning (the
+  rollout then stops advancing time) before the landing; if the rest posture itself diverges while
+  settling (absurd ``timestep`` or gains), every cast is flagged;
+- ``TIMEOUT``: no landing within ``time_limit`` seconds.
+
+MuJoCo's own warning messages (normally printed and appended to ``MUJOCO_LOG.TXT``) are captured
+while this module simulates; the last one is kept in ``last_warning``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import threading
+from collections.abc import Iterator
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+from mujoco import rollout as mj_rollout
+from numpy.typing import ArrayLike, NDArray
+
+from sgim.envs.base import Outcomes, Status, check_actions
+from sgim.envs.fishing import controller
+from sgim.envs.fishing.model import JOINT_NAMES, KP, KV, N_JOINTS, build_xml
+from sgim.spaces import Box, FloatArray
+
+N_ACTION = 4 * N_JOINTS
+
+#: affine outcome normalisation ``y = (xy - NORM_CENTRE) / NORM_HALF_SPAN`` (world metres).
+#: Derived from 20 000 uniformly random actions without noise (seed 20240, default model): the
+#: 0.05 % and 99.95 % quantiles of the landing points were x in [-2.95, 5.64] m and
+#: y in [-4.20, 4.25] m; rounded outwards to x in [-3.0, 5.7], y in [-4.25, 4.25]. Recompute with
+#: ``python benchmarks/fishing_random_casts.py --calibrate`` after changing the model.
+NORM_CENTRE = np.array([1.35, 0.0])
+NORM_HALF_SPAN = np.array([4.35, 4.25])
+
+#: default control noise: standard deviation of the Gaussian added to each action parameter
+#: (action units, then clipped to [-1, 1]). Calibrated (docs/fishing.md) so that the mean over
+#: random actions of the outcome standard deviation over 10 repetitions,
+#: ``sqrt(mean_d var_d)`` (ddof=1), is 0.073 (paper §5.4): 0.0735 over 200 actions.
+NOISE = 0.04
+
+#: admissible rest postures (rad), per joint
+POSTURE_LIMITS = np.array(
+    [[-np.pi, np.pi], [-1.6, 1.2], [-1.5, 2.0], [-np.pi, np.pi], [-2.0, 2.0], [-1.5, 1.5]]
+)
+#: minimum height (m) of the rod tip and of the hook above the water at rest
+CLEARANCE = 0.05
+#: any joint speed above this (rad/s or m/s) counts as a diverged simulation
+MAX_SPEED = 1e3
+#: settling of the rest posture at construction: duration (s) and extra line drag factor for
+#: its first half
+SETTLE_TIME, SETTLE_DRAG = 3.0, 30.0
+#: bounds of the adaptive rollout chunk (steps); the chunk is the soonest predicted landing among
+#: the active casts, assuming the hook falls with at most FALL_ACCEL (m/s^2) from its current
+#: height and vertical speed. The chunking changes the speed only, never the results.
+CHUNK_MIN, CHUNK_MAX = 8, 256
+FALL_ACCEL = 20.0
+
+
+@dataclass(frozen=True)
+class CastTrace:
+    """One recorded cast: per-step ``times`` (s), ``qpos`` and ``hook`` position (world, m)."""
+
+    times: FloatArray
+    qpos: FloatArray
+    hook: FloatArray
+    status: Status
+    #: time (s) of the hook's first crossing of the water (NaN if it did not land)
+    landing_time: float
+    #: normalised outcome (``rest_outcome`` if the cast was flagged)
+    outcome: FloatArray
+
+
+@dataclass(eq=False)
+class FishingRod:
+    """The fishing-rod environment (module docstring; docs/fishing.md).
+
+    ``noise``: std of the Gaussian control noise on each action parameter (action units);
+    ``threads``: rollout threads; ``time_limit``: simulated seconds before ``TIMEOUT``;
+    ``timestep``: MuJoCo step (s); ``kp``/``kv``: servo gains; ``windup``: seconds from the rest
+    posture to the initial Bezier points; ``rest``: rest posture (6 joint angles, rad; ``None``
+    = ``controller.REST``).
+    """
+
+    noise: float = NOISE
+    threads: int = 1
+    time_limit: float = 6.0
+    timestep: float = 0.002
+    kp: float = KP
+    kv: float = KV
+    windup: float = controller.WINDUP
+    rest: list[float] | None = None
+    name: str = "fishing"
+    #: the last MuJoCo warning message captured while simulating ("" if none)
+    last_warning: str = field(default="", init=False, repr=False)
+    #: physics steps rolled out so far (all casts, including the few past each landing)
+    steps_simulated: int = field(default=0, init=False, repr=False)
+    _model: Any = field(init=False, repr=False)
+    _datas: list[Any] = field(init=False, repr=False)
+    _pool: Any = field(init=False, repr=False)
+    _lock: threading.Lock = field(init=False, repr=False)
+    _state0: FloatArray = field(init=False, repr=False)
+    _rest_q: FloatArray = field(init=False, repr=False)
+    _start_status: Status = field(init=False, repr=False)
+    _start_problem: str = field(init=False, repr=False)
+    _rest_xy: FloatArray = field(init=False, repr=False)
+    _out_buf: FloatArray = field(init=False, repr=False)
+    _ctrl_buf: FloatArray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        for key in ("noise", "time_limit", "timestep", "kp", "kv", "windup"):
+            val = getattr(self, key)
+            if isinstance(val, bool) or not isinstance(val, int | float) or not math.isfinite(val):
+                raise ValueError(f"{key} must be a finite number, got {val!r}")
+            setattr(self, key, float(val))
+        if self.noise < 0:
+            raise ValueError(f"noise must be >= 0, got {self.noise}")
+        threads = self.threads
+        if (
+            isinstance(threads, bool)
+            or not isinstance(threads, int | float)
+            or not math.isfinite(threads)
+            or threads < 1
+            or int(threads) != threads
+        ):
+            raise ValueError(f"threads must be a positive integer, got {threads!r}")
+        self.threads = int(self.threads)
+        if self.time_limit <= 0:
+            raise ValueError(f"time_limit must be > 0 s, got {self.time_limit}")
+        if not 0 < self.timestep <= 0.1:
+            raise ValueError(f"timestep must be in (0, 0.1] s, got {self.timestep}")
+        if self.kp < 0 or self.kv < 0:
+            raise ValueError(f"kp and kv must be >= 0, got kp={self.kp}, kv={self.kv}")
+        if self.windup <= 0:
+            raise ValueError(f"windup must be > 0 s, got {self.windup}")
+        if self.rest is None:
+            rest = controller.REST.copy()
+        else:
+            try:
+                rest = np.asarray(self.rest, dtype=float)
+            except (TypeError, ValueError):
+                raise ValueError(
+                    f"rest must be {N_JOINTS} joint angles, got {self.rest!r}"
+                ) from None
+            if rest.shape != (N_JOINTS,) or not np.all(np.isfinite(rest)):
+                raise ValueError(f"rest must be {N_JOINTS} finite joint angles, got {self.rest!r}")
+            self.rest = [float(x) for x in rest]
+        self._rest_q = rest
+        self._build()
+
+    # -- construction -------------------------------------------------------------------------
+
+    def _build(self) -> None:
+        xml = build_xml(timestep=self.timestep, kp=self.kp, kv=self.kv)
+        self._model = mujoco.MjModel.from_xml_string(xml)
+        self._datas = [mujoco.MjData(self._model) for _ in range(self.threads)]
+        self._pool = mj_rollout.Rollout(nthread=self.threads if self.threads > 1 else 0)
+        self._lock = threading.Lock()
+        self._out_buf = self._ctrl_buf = np.empty(0)
+        m = self._model
+        self._hook_q = int(m.jnt_qposadr[m.joint("hook_x").id])
+        self._hook_vz = 1 + m.nq + int(m.jnt_dofadr[m.joint("hook_z").id])
+        self._nstate = int(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
+        self._qvel_slice = slice(1 + m.nq, 1 + m.nq + m.nv)
+        with self._captured_warnings():
+            self._settle()
+
+    def _settle(self) -> None:
+        """Settle the rest posture (servos holding ``rest``, extra line drag) into ``_state0``."""
+        m = self._model
+        d = mujoco.MjData(m)
+        q = self._rest_q
+        for j, name in enumerate(JOINT_NAMES):
+            d.qpos[m.jnt_qposadr[m.joint(name).id]] = q[j]
+        mujoco.mj_kinematics(m, d)
+        tip = d.site("tip").xpos.copy()
+        seg = float(m.tendon_lengthspring[0, 1])
+        slides = [i for i in range(m.njnt) if m.jnt_type[i] == mujoco.mjtJoint.mjJNT_SLIDE]
+        for i in range(len(slides) // 3):  # line particles hang straight below the tip
+            adr = int(m.jnt_qposadr[slides[3 * i]])
+            d.qpos[adr : adr + 3] = tip - np.array([0.0, 0.0, seg * (i + 1)])
+        d.ctrl[:N_JOINTS] = q
+        damping = m.dof_damping.copy()
+        line_dofs = [int(m.jnt_dofadr[i]) for i in slides]
+        n_settle = int(round(SETTLE_TIME / self.timestep))
+        m.dof_damping[line_dofs] *= SETTLE_DRAG
+        try:
+            for k in range(n_settle):
+                if k == n_settle // 2:
+                    m.dof_damping[:] = damping
+                mujoco.mj_step(m, d)
+        finally:
+            m.dof_damping[:] = damping
+        diverged = any(d.warning[i].number for i in range(len(d.warning)))
+        d.time = 0.0
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        state = np.empty(self._nstate)
+        mujoco.mj_getState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
+        hook = d.qpos[self._hook_q : self._hook_q + 3].copy()
+        lo, hi = POSTURE_LIMITS[:, 0], POSTURE_LIMITS[:, 1]
+        outside = (q < lo) | (q > hi)
+        status, problem = Status.OK, ""
+        if np.any(outside):
+            j = int(np.argmax(outside))
+            status = Status.INFEASIBLE_START
+            problem = (
+                f"rest[{j}] ({JOINT_NAMES[j]}) = {q[j]:.4g} outside {POSTURE_LIMITS[j].tolist()}"
+            )
+        elif diverged or not np.all(np.isfinite(state)):
+            status, problem = Status.DIVERGED, "the rest posture diverged while settling"
+        elif min(float(d.site("tip").xpos[2]), float(hook[2])) < CLEARANCE:
+            status = Status.INFEASIBLE_START
+            problem = f"the rod tip or hook is within {CLEARANCE} m of the water at rest"
+        self._state0 = state
+        self._start_status, self._start_problem = status, problem
+        self._rest_xy = normalise(hook[:2] if np.all(np.isfinite(hook)) else NORM_CENTRE)
+
+    @contextlib.contextmanager
+    def _captured_warnings(self) -> Iterator[None]:
+        """Route MuJoCo's warning messages to ``last_warning`` instead of stdout and a log file."""
+
+        def keep(msg: str) -> None:
+            self.last_warning = str(msg)
+
+        with _WARNING_LOCK:
+            _WARNING_HANDLERS.append(keep)
+            if len(_WARNING_HANDLERS) == 1:
+                _SAVED_HANDLER[:] = [mujoco.get_mju_user_warning()]
+                mujoco.set_mju_user_warning(_dispatch_warning)
+        try:
+            yield
+        finally:
+            with _WARNING_LOCK:
+                _WARNING_HANDLERS.remove(keep)
+                if not _WARNING_HANDLERS:
+                    mujoco.set_mju_user_warning(_SAVED_HANDLER[0])
+
+    # -- Environment protocol -----------------------------------------------------------------
+
+    @property
+    def motor_space(self) -> Box:
+        return Box.cube(N_ACTION)
+
+    @property
+    def outcome_space(self) -> Box:
+        return Box.cube(2)
+
+    @property
+    def rest_outcome(self) -> FloatArray:
+        """``y_org``: the normalised ``(x, y)`` of the hook hanging at rest, projected on the water.
+
+        ``(0, 0)`` if the rest posture diverged while settling.
+        """
+        return self._rest_xy.copy()
+
+    @property
+    def start_status(self) -> Status:
+        """``OK``, or the flag every cast gets because of the rest posture."""
+        return self._start_status
+
+    @property
+    def start_problem(self) -> str:
+        """Why the rest posture is not ``OK`` ("" if it is)."""
+        return self._start_problem
+
+    @property
+    def model(self) -> Any:
+        """The ``mujoco.MjModel`` (shared by every cast; do not modify)."""
+        return self._model
+
+    def params(self) -> dict[str, object]:
+        return {
+            "noise": self.noise,
+            "threads": self.threads,
+            "time_limit": self.time_limit,
+            "timestep": self.timestep,
+            "kp": self.kp,
+            "kv": self.kv,
+            "windup": self.windup,
+            "rest": None if self.rest is None else list(self.rest),
+        }
+
+    def __getstate__(self) -> dict[str, object]:
+        return {"params": self.params(), "name": self.name}
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        for key, val in state["params"].items():
+            setattr(self, key, val)
+        self.name = state["name"]
+        self.last_warning = ""
+        self.steps_simulated = 0
+        self.__post_init__()
+
+    def noisy_actions(self, actions: ArrayLike, rng: np.random.Generator) -> FloatArray:
+        """Validated ``(B, 24)`` actions plus control noise: ``clip(a + noise N(0, I), -1, 1)``.
+
+        The ``(B, 24)`` normal draws are taken from ``rng`` in one call (row order), none if
+        ``noise == 0``.
+        """
+        a = check_actions(actions, self.motor_space)
+        if self.noise > 0:
+            a = np.clip(a + self.noise * rng.standard_normal(a.shape), -1.0, 1.0)
+        return a
+
+    def execute(self, actions: ArrayLike, rng: np.random.Generator) -> Outcomes:
+        """Execute ``(B, 24)`` actions with control noise from ``rng`` (module docstring).
+
+        Equal to ``execute_noiseless(noisy_actions(actions, rng))``.
+        """
+        return self.execute_noiseless(self.noisy_actions(actions, rng))
+
+    def execute_noiseless(self, actions: ArrayLike) -> Outcomes:
+        """Execute ``(B, 24)`` actions exactly as given (no control noise)."""
+        xy, status = self.simulate(actions)
+        ok = (status == Status.OK)[:, None]
+        out = np.where(ok, normalise(np.where(ok, xy, 0.0)), self._rest_xy[None, :])
+        return Outcomes(np.ascontiguousarray(out, dtype=float), status)
+
+    # -- simulation ---------------------------------------------------------------------------
+
+    def simulate(self, actions: ArrayLike) -> tuple[FloatArray, NDArray[np.int8]]:
+        """Noise-free casts of ``(B, 24)`` actions: world landing ``(x, y)`` (m) and status.
+
+        Rows whose status is not ``OK`` hold NaN.
+        """
+        a = check_actions(actions, self.motor_space)
+        B = a.shape[0]
+        xy = np.full((B, 2), np.nan)
+        status = np.full(B, Status.OK, dtype=np.int8)
+        if self._start_status != Status.OK:
+            status[:] = self._start_status
+            return xy, status
+        if B:
+            p0, p1, p2, dur = controller.decode(a)
+            with self._lock, self._captured_warnings():
+                self._run(p0, p1, p2, dur, xy, status, np.full(B, np.nan))
+        return xy, status
+
+    def trace(
+        self, action: ArrayLike, rng: np.random.Generator | None = None, *, extra: float = 0.25
+    ) -> CastTrace:
+        """Record one cast (control noise from ``rng`` if given) until ``extra`` s after landing."""
+        a = check_actions(action, self.motor_space)
+        if a.shape[0] != 1:
+            raise ValueError(f"action: trace takes one action, got {a.shape[0]}")
+        if not (math.isfinite(extra) and extra >= 0):
+            raise ValueError(f"extra must be finite and >= 0, got {extra}")
+        if rng is not None:
+            a = self.noisy_actions(a, rng)
+        xy = np.full((1, 2), np.nan)
+        status = np.full(1, self._start_status, dtype=np.int8)
+        t_land = np.full(1, np.nan)
+        record: list[FloatArray] = [self._state0[None, :]]
+        if self._start_status == Status.OK:
+            p0, p1, p2, dur = controller.decode(a)
+            with self._lock, self._captured_warnings():
+                self._run(p0, p1, p2, dur, xy, status, t_land, record)
+                last = record[-1][-1]
+                until = t_land[0] + extra if status[0] == Status.OK else last[0]
+                n_extra = int(math.ceil((until - last[0]) / self.timestep - 1e-9))
+                if n_extra > 0:
+                    step = int(round(last[0] / self.timestep))
+                    out = self._rollout(last[None, :], p0, p1, p2, dur, step, n_extra)
+                    record.append(out[0].copy())
+        states = np.concatenate(record, axis=0)
+        if status[0] == Status.OK:
+            states = states[states[:, 0] <= t_land[0] + extra + 0.5 * self.timestep]
+        nq = self._model.nq
+        ok = status[0] == Status.OK
+        return CastTrace(
+            times=states[:, 0].copy(),
+            qpos=states[:, 1 : 1 + nq].copy(),
+            hook=states[:, 1 + self._hook_q : 4 + self._hook_q].copy(),
+            status=Status(int(status[0])),
+            landing_time=float(t_land[0]),
+            outcome=normalise(xy[0]) if ok else self._rest_xy.copy(),
+        )
+
+    def _rollout(
+        self,
+        s0: FloatArray,
+        p0: FloatArray,
+        p1: FloatArray,
+        p2: FloatArray,
+        dur: FloatArray,
+        step: int,
+        n: int,
+    ) -> FloatArray:
+        """``n`` steps from states ``s0`` (at step index ``step``) under the Bezier references.
+
+        Returns a view into a reused buffer ``(B, n, nstate)``, valid until the next call.
+        """
+        b = s0.shape[0]
+        size = b * n * self._nstate
+        if self._out_buf.size < size:
+            self._out_buf = np.empty(size)
+            self._ctrl_buf = np.empty(b * n * 2 * N_JOINTS)
+        out = self._out_buf[:size].reshape(b, n, self._nstate)
+        ctrl = self._ctrl_buf[: b * n * 2 * N_JOINTS].reshape(b, n, 2 * N_JOINTS)
+        t = (step + np.arange(n, dtype=float)) * self.timestep  # ctrl held over [t, t + dt)
+        controller.references(self._rest_q, p0, p1, p2, dur, t, self.windup, out=ctrl)
+        self._pool.rollout(
+            [self._model] * b,
+            self._datas,
+            np.ascontiguousarray(s0),
+            ctrl,
+            nstep=n,
+            state=out,
+            skip_checks=True,
+        )
+        return out
+
+    def _bad(self, states: FloatArray, first_step: int) -> NDArray[np.bool_]:
+        """Diverged states ``(..., nstate)``: a speed above ``MAX_SPEED``, NaN, or time stalled.
+
+        ``states[..., k, :]`` is the state after step ``first_step + k``. Written so that NaN is
+        bad; a non-finite ``qpos`` needs a non-finite ``qvel`` at the same step or before
+        (``qpos += dt * qvel``), so ``qvel`` and time are enough.
+        """
+        qvel = states[..., self._qvel_slice]
+        n = states.shape[-2]
+        expected = (first_step + 1 + np.arange(n)) * self.timestep
+        return ~(
+            (np.max(qvel, axis=-1) <= MAX_SPEED)
+            & (np.min(qvel, axis=-1) >= -MAX_SPEED)
+            & (np.abs(states[..., 0] - expected) <= 0.5 * self.timestep)
+        )
+
+    def _run(
+        self,
+        p0: FloatArray,
+        p1: FloatArray,
+        p2: FloatArray,
+        dur: FloatArray,
+        xy: FloatArray,
+        status: NDArray[np.int8],
+        t_land: FloatArray,
+        record: list[FloatArray] | None = None,
+    ) -> None:
+        """Roll the casts out in chunks until each lands, diverges or times out (in place).
+
+        Divergence is checked on the last state of every chunk (NaN and a stalled clock persist)
+        and on every step up to a landing.
+        """
+        dt = self.timestep
+        hx = 1 + self._hook_q  # index of the hook's x in the state vector (after time)
+        n_max = int(math.ceil(self.time_limit / dt - 1e-9))
+        windup_steps = self.windup / dt
+        active = np.arange(p0.shape[0])
+        state = np.tile(self._state0, (p0.shape[0], 1))
+        step = 0
+        while active.size and step < n_max:
+            n = min(self._chunk(state[active]), n_max - step)
+            s0 = state[active]
+            out = self._rollout(s0, p0[active], p1[active], p2[active], dur[active], step, n)
+            self.steps_simulated += n * int(active.size)
+            if record is not None:
+                record.append(out[0].copy())
+            landed = out[:, :, hx + 2] <= 0.0
+            first_land = np.where(landed.any(axis=1), np.argmax(landed, axis=1), n)
+            done = self._bad(out[:, -1:], step + n - 1)[:, 0] | (first_land < n)
+            for r in np.flatnonzero(done):
+                row, k = int(active[r]), int(first_land[r])
+                if k == n or self._bad(out[r, : k + 1], step).any():
+                    status[row] = Status.DIVERGED
+                    continue
+                prev = out[r, k - 1] if k > 0 else s0[r]
+                z0, z1 = prev[hx + 2], out[r, k, hx + 2]
+                lam = z0 / (z0 - z1) if z0 > z1 else 1.0
+                xy[row] = prev[hx : hx + 2] + lam * (out[r, k, hx : hx + 2] - prev[hx : hx + 2])
+                t_land[row] = (step + k + lam) * dt
+                if step + k + lam < windup_steps:
+                    status[row] = Status.INFEASIBLE_START
+                    xy[row] = np.nan
+            keep = ~done
+            state[active[keep]] = out[keep, -1]
+            active = active[keep]
+            step += n
+        status[active] = Status.TIMEOUT
+
+    def _chunk(self, states: FloatArray) -> int:
+        """Steps until the soonest possible landing among ``states`` (see ``FALL_ACCEL``)."""
+        z = states[:, 1 + self._hook_q + 2]
+        vz = states[:, self._hook_vz]
+        t = (vz + np.sqrt(vz * vz + 2.0 * FALL_ACCEL * np.maximum(z, 0.0))) / FALL_ACCEL
+        return int(np.clip(np.min(t) / self.timestep, CHUNK_MIN, CHUNK_MAX))
+
+
+_WARNING_LOCK = threading.Lock()
+_WARNING_HANDLERS: list[Any] = []
+_SAVED_HANDLER: list[Any] = [None]
+
+
+def _dispatch_warning(msg: str) -> None:
+    for handler in list(_WARNING_HANDLERS):
+        handler(msg)
+
+
+def normalise(xy: ArrayLike) -> FloatArray:
+    """World landing ``(x, y)`` (m) to outcomes: ``(xy - NORM_CENTRE) / NORM_HALF_SPAN``."""
+    return (np.asarray(xy, dtype=float) - NORM_CENTRE) / NORM_HALF_SPAN
+
+
+def denormalise(y: ArrayLike) -> FloatArray:
+    """Inverse of ``normalise``: normalised outcomes to world ``(x, y)`` (m)."""
+    return np.asarray(y, dtype=float) * NORM_HALF_SPAN + NORM_CENTRE

@@ -1,0 +1,215 @@
+"""Pictures of a cast through MuJoCo's offscreen renderer (optional; docs/fishing.md).
+
+``render_cast(action, "cast.gif")`` writes an animation of one cast, ``"cast.png"`` a still of the
+landing moment with the hook's path drawn as a trail of dots. Rendering needs an OpenGL backend:
+EGL (Debian ``libegl1 libegl-mesa0 libgl1-mesa-dri``; tried first) or OSMesa (``libosmesa6``),
+chosen by ``MUJOCO_GL=egl|osmesa`` or, if unset, the first that works. GIFs are written with
+Pillow (installed with matplotlib). Without a backend, ``RenderError`` says what to install.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from sgim.envs.base import Status
+
+INSTALL_HINT = (
+    "install an OpenGL backend: `apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri` (EGL) or "
+    "`apt-get install -y libosmesa6` (OSMesa), then set MUJOCO_GL=egl or MUJOCO_GL=osmesa "
+    "before Python starts"
+)
+#: seconds of animation kept after the landing
+AFTER_LANDING = 0.25
+
+
+class RenderError(RuntimeError):
+    """No OpenGL backend could be created, or the output cannot be written."""
+
+
+def _gl_context(width: int, height: int) -> Any:
+    """An OpenGL context from ``MUJOCO_GL`` or, if unset, the first of EGL, OSMesa that works."""
+    wanted = os.environ.get("MUJOCO_GL", "").strip().lower()
+    backends = [wanted] if wanted in ("egl", "osmesa", "glfw") else ["egl", "osmesa"]
+    errors: list[str] = []
+    for backend in backends:
+        try:
+            module = importlib.import_module(f"mujoco.{backend}")
+            ctx = module.GLContext(width, height)
+            ctx.make_current()
+            return ctx
+        except Exception as exc:  # each backend fails in its own way (ImportError, OSError, ...)
+            errors.append(f"{backend}: {type(exc).__name__}: {exc}")
+    raise RenderError(
+        "no OpenGL backend for MuJoCo's offscreen renderer ("
+        + "; ".join(errors)
+        + f"); {INSTALL_HINT}"
+    )
+
+
+class _Renderer:
+    """Minimal offscreen renderer: one context, one scene, a free camera."""
+
+    def __init__(self, model: Any, width: int, height: int) -> None:
+        if width > model.vis.global_.offwidth or height > model.vis.global_.offheight:
+            raise RenderError(
+                f"width x height = {width} x {height} exceeds the model's offscreen buffer "
+                f"{model.vis.global_.offwidth} x {model.vis.global_.offheight}"
+            )
+        self.model, self.width, self.height = model, width, height
+        self.ctx = _gl_context(width, height)
+        self.scene = mujoco.MjvScene(model, maxgeom=2000)
+        self.con = mujoco.MjrContext(model, mujoco.mjtFontScale.mjFONTSCALE_100)
+        mujoco.mjr_setBuffer(mujoco.mjtFramebuffer.mjFB_OFFSCREEN, self.con)
+        self.opt = mujoco.MjvOption()
+        self.opt.flags[mujoco.mjtVisFlag.mjVIS_TENDON] = True
+        self.cam = mujoco.MjvCamera()
+        self.cam.type = mujoco.mjtCamera.mjCAMERA_FREE
+        self.cam.lookat[:] = (2.2, 0.0, 0.9)
+        self.cam.distance = 9.0
+        self.cam.azimuth = 75.0
+        self.cam.elevation = -14.0
+        self.rect = mujoco.MjrRect(0, 0, width, height)
+        self.pixels = np.empty((height, width, 3), dtype=np.uint8)
+
+    def frame(self, data: Any, markers: NDArray[np.float64] | None = None) -> NDArray[np.uint8]:
+        mujoco.mjv_updateScene(
+            self.model, data, self.opt, None, self.cam, mujoco.mjtCatBit.mjCAT_ALL, self.scene
+        )
+        if markers is not None:
+            for i, p in enumerate(markers):
+                if self.scene.ngeom >= self.scene.maxgeom:
+                    break
+                last = i == len(markers) - 1
+                size = np.array([0.06 if last else 0.02, 0.0, 0.0])
+                rgba = np.array([1.0, 0.1, 0.1, 1.0] if last else [1.0, 0.55, 0.1, 0.8])
+                mujoco.mjv_initGeom(
+                    self.scene.geoms[self.scene.ngeom],
+                    mujoco.mjtGeom.mjGEOM_SPHERE,
+                    size,
+                    np.asarray(p, dtype=float),
+                    np.eye(3).reshape(-1),
+                    rgba.astype(np.float32),
+                )
+                self.scene.ngeom += 1
+        mujoco.mjr_render(self.rect, self.scene, self.con)
+        mujoco.mjr_readPixels(self.pixels, None, self.rect, self.con)
+        return np.flipud(self.pixels).copy()
+
+    def close(self) -> None:
+        self.con.free()
+        self.ctx.free()
+
+
+def render_cast(
+    action: ArrayLike,
+    out_path: str | os.PathLike[str],
+    *,
+    env: Any = None,
+    rng: np.random.Generator | None = None,
+    fps: int = 30,
+    width: int = 640,
+    height: int = 480,
+    moment: float | None = None,
+) -> Path:
+    """Render one cast of ``action`` (24 numbers in ``[-1, 1]``) to ``out_path``.
+
+    ``.gif``: animation at ``fps`` frames per simulated second until shortly after the landing;
+    ``.png``: a still at time ``moment`` (s; default: the landing) with the hook's whole path
+    (small dots) and landing point (large dot). ``env`` defaults to a fresh
+    ``FishingRod()``; with ``rng`` the cast gets the env's control noise, else none.
+    Raises ``ValueError`` for a bad action, suffix or size and ``RenderError`` without a backend.
+    """
+    from sgim.envs.fishing.env import FishingRod
+
+    path = Path(out_path)
+    suffix = path.suffix.lower()
+    if suffix not in (".gif", ".png"):
+        raise ValueError(f"out_path must end in .gif or .png, got {str(path)!r}")
+    if moment is not None and not (np.isfinite(moment) and moment >= 0):
+        raise ValueError(f"moment must be a time >= 0 s, got {moment}")
+    if int(fps) != fps or fps < 1:
+        raise ValueError(f"fps must be a positive integer, got {fps}")
+    for key, val in (("width", width), ("height", height)):
+        if int(val) != val or val < 16:
+            raise ValueError(f"{key} must be an integer >= 16, got {val}")
+    rod = FishingRod() if env is None else env
+    trace = rod.trace(action, rng)
+    model = rod.model
+    data = mujoco.MjData(model)
+    renderer = _Renderer(model, int(width), int(height))
+    try:
+        times = trace.times
+        if trace.status == Status.OK:
+            stop = trace.landing_time + AFTER_LANDING
+        else:
+            stop = float(times[-1])
+        hook = trace.hook
+        frames: list[NDArray[np.uint8]] = []
+        if suffix == ".png":
+            landing = trace.landing_time if trace.status == Status.OK else stop
+            k_land = min(int(np.searchsorted(times, landing)), len(times) - 1)
+            at = landing if moment is None else float(moment)
+            k = min(int(np.searchsorted(times, at)), len(times) - 1)
+            _set(model, data, trace.qpos[k])
+            path_dots = np.concatenate([hook[:k_land:10], hook[k_land : k_land + 1]])
+            frames.append(renderer.frame(data, path_dots))
+        else:
+            for t in np.arange(0.0, stop + 1e-9, 1.0 / fps):
+                k = min(int(np.searchsorted(times, t)), len(times) - 1)
+                _set(model, data, trace.qpos[k])
+                frames.append(renderer.frame(data, hook[: k + 1 : 10]))
+    finally:
+        renderer.close()
+    _write(frames, path, fps)
+    return path
+
+
+def _set(model: Any, data: Any, qpos: NDArray[np.float64]) -> None:
+    data.qpos[:] = qpos
+    mujoco.mj_forward(model, data)
+
+
+def _write(frames: list[NDArray[np.uint8]], path: Path, fps: int) -> None:
+    try:
+        from PIL import Image
+    except ImportError as exc:  # pragma: no cover - Pillow comes with matplotlib
+        raise RenderError("writing images needs Pillow: `pip install pillow`") from exc
+    path.parent.mkdir(parents=True, exist_ok=True)
+    images = [Image.fromarray(f) for f in frames]
+    if path.suffix.lower() == ".png":
+        images[0].save(path)
+    else:
+        images[0].save(
+            path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0
+        )
+
+
+def main(argv: list[str] | None = None) -> None:
+    """``python -m sgim.envs.fishing OUT.(png|gif) [--seed S] [--moment T] ...``."""
+    import argparse
+
+    parser = argparse.ArgumentParser(description="Render one random cast of the fishing rod.")
+    parser.add_argument("out", type=Path)
+    parser.add_argument("--seed", type=int, default=0, help="seed of the random action")
+    parser.add_argument("--moment", type=float, default=None, help="still: time (s) shown")
+    parser.add_argument("--fps", type=int, default=30)
+    parser.add_argument("--width", type=int, default=640)
+    parser.add_argument("--height", type=int, default=480)
+    args = parser.parse_args(argv)
+    action = np.random.default_rng(args.seed).uniform(-1.0, 1.0, 24)
+    path = render_cast(
+        action,
+        args.out,
+        fps=args.fps,
+        width=args.width,
+        height=args.height,
+        moment=args.moment,
+    )
+    print(path)
