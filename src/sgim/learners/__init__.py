@@ -77,9 +77,7 @@ def make_learner(
 
 
 def _register_teaching_learners() -> None:
-    """Learners that need a teacher live in ``sgim.learners.sgim_d`` (imported lazily)."""
-    try:
-        from sgim.learners import sgim_d
-    except ImportError:
-        return
+    """SGIM-D and demos-only live in ``sgim.learners.sgim_d``, which imports this module."""
+    from sgim.learners import sgim_d
+
     LEARNERS.update(sgim_d.FACTORIES)
