@@ -86,12 +86,31 @@ def test_resume_refuses_a_different_config(tmp_path: Path) -> None:
         run(RunConfig.from_dict({**SMALL, "seed": 9}), tmp_path / "a", resume=True)
 
 
-def test_evaluation_does_not_change_the_run(tmp_path: Path) -> None:
-    often = _run(tmp_path, "often", eval_every=50)
-    rarely = _run(tmp_path, "rarely", eval_every=600)
-    with np.load(often / "trace.npz") as a, np.load(rarely / "trace.npz") as b:
+@pytest.mark.parametrize(
+    ("learner", "teacher"),
+    [
+        ("sagg-riac", {}),
+        ("random", {}),
+        ("sgim-d", {"period": 40}),
+        ("demos-only", {"period": 40}),
+        ("sgim-d", {"period": 7}),  # demonstrations interrupt the 10-movement imitation blocks
+        ("demos-only", {"period": 7}),
+    ],
+)
+def test_evaluation_and_batching_do_not_change_the_run(
+    tmp_path: Path, learner: str, teacher: dict[str, int]
+) -> None:
+    runs = [
+        _run(tmp_path, name, learner=learner, teacher=teacher, eval_every=every, batch=batch)
+        for name, every, batch in (("often", 35, 3), ("rarely", 600, 50))
+    ]
+    with np.load(runs[0] / "trace.npz") as a, np.load(runs[1] / "trace.npz") as b:
+        assert len(a["demo_movement"]) == len(b["demo_movement"])
         for key in a.files:
-            np.testing.assert_array_equal(a[key], b[key])
+            np.testing.assert_array_equal(a[key], b[key], err_msg=key)
+    if teacher:
+        with np.load(runs[0] / "trace.npz") as t:
+            assert t["demo_movement"].tolist() == list(range(0, 600, teacher["period"]))
 
 
 def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
@@ -125,6 +144,23 @@ def test_cli_bad_input_exits_2_with_one_line(tmp_path: Path, args: list[str], me
     assert "Traceback" not in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "r").exists()  # nothing half-written
+
+
+def test_cli_unreadable_inputs_exit_2(tmp_path: Path) -> None:
+    (tmp_path / "file").write_text("x")
+    res = _cli("run", "--out", "file", "--quiet", "--env", "arm3", cwd=tmp_path)
+    assert res.returncode == 2 and "out: file is a file" in res.stderr
+    run(RunConfig.from_dict({**SMALL, "movements": 200}), tmp_path / "r")
+    (tmp_path / "r" / "config.json").write_text("{not json")
+    res = _cli("show", "r", cwd=tmp_path)
+    assert res.returncode == 2 and "unreadable run" in res.stderr
+    cut = tmp_path / "cut"
+    cut.mkdir()
+    (cut / "checkpoint.npz").write_bytes(b"garbage")
+    cfg = RunConfig.from_dict(SMALL)
+    (cut / "config.json").write_text(json.dumps({"config": cfg.to_dict()}))
+    with pytest.raises(ConfigError, match="checkpoint: .* is unreadable"):
+        run(cfg, cut, resume=True)
 
 
 def test_cli_run_show_and_toml(tmp_path: Path) -> None:

@@ -120,7 +120,10 @@ def show_command(
 
     if not (run_dir / CONFIG_FILE).is_file():
         fail(f"run_dir: {run_dir} is not an sgim run directory (no {CONFIG_FILE})")
-    data = load_run(run_dir)
+    try:
+        data = load_run(run_dir)
+    except (OSError, UnicodeDecodeError, ValueError, KeyError) as exc:
+        fail(f"run_dir: {run_dir} holds an unreadable run ({exc})")
     cfg = data["record"]["config"]
     head = Table(title=f"run {run_dir}", show_header=False)
     for key in ("env", "learner", "movements", "eval_every", "seed", "task_space"):
@@ -166,6 +169,8 @@ def render_command(
         raw = json.loads(action_file.read_text())
     except FileNotFoundError:
         fail(f"action_file: file not found: {action_file}")
+    except (OSError, UnicodeDecodeError) as exc:
+        fail(f"action_file: cannot read {action_file} ({exc})")
     except json.JSONDecodeError as exc:
         fail(f"action_file: {action_file} is not valid JSON ({exc})")
     values = raw.get("action") if isinstance(raw, dict) else raw

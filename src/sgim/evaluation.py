@@ -64,7 +64,11 @@ def evaluate(
     benchmark: BenchmarkSet,
     rng: np.random.Generator,
     movement: int,
+    own_outcomes: FloatArray,
 ) -> Evaluation:
+    """Benchmark errors of ``learner`` now; coverage of ``own_outcomes``: the outcomes of the
+    learner's own successful movements (not the teacher's demonstrations, not failed movements).
+    """
     errors, failed = benchmark_errors(learner, env, benchmark.goals, rng)
     q1, med, q3 = np.quantile(errors, [0.25, 0.5, 0.75])
     return Evaluation(
@@ -73,6 +77,6 @@ def evaluate(
         median_error=float(med),
         q1_error=float(q1),
         q3_error=float(q3),
-        coverage=benchmark.coverage(learner.memory.outcomes),
+        coverage=benchmark.coverage(own_outcomes),
         failed=failed,
     )

@@ -22,6 +22,7 @@ import json
 import platform
 import subprocess
 import time
+import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -32,7 +33,7 @@ from threadpoolctl import threadpool_limits
 
 from sgim import __version__
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
-from sgim.envs import Environment, make_env
+from sgim.envs import Environment, Status, make_env
 from sgim.evaluation import EVALUATION_COLUMNS, Evaluation, evaluate
 from sgim.io import atomic_savez, atomic_write_json, atomic_write_text, load_state, save_state
 from sgim.learners import LearnerContext, make_learner
@@ -211,6 +212,14 @@ class Trace:
             k: np.concatenate([empty[k], *v]).astype(empty[k].dtype) for k, v in self.parts.items()
         }
 
+    def own_outcomes(self) -> FloatArray:
+        """Outcomes of the movements whose status is OK (demonstrations are not movements)."""
+        if not self.parts["outcomes"]:
+            return np.zeros((0, self.n_y))
+        outcomes = np.concatenate(self.parts["outcomes"])
+        status = np.concatenate(self.parts["status"])
+        return outcomes[status == Status.OK]
+
     def load(self, arrays: dict[str, np.ndarray]) -> None:
         self.parts = {k: [np.asarray(arrays[k])] for k in self.empty()}
 
@@ -250,6 +259,8 @@ def run(
         if done.is_file():
             result: dict[str, Any] = json.loads(done.read_text())
             return result
+    elif out_dir.exists() and not out_dir.is_dir():
+        raise ConfigError(f"out: {out_dir} is a file, not a directory")
     elif out_dir.exists() and any(out_dir.iterdir()):
         raise ConfigError(f"out: {out_dir} exists and is not an sgim run directory")
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -269,12 +280,18 @@ def _loop(setup: Setup, out_dir: Path, progress: ProgressCallback | None) -> dic
     movement = 0
     checkpoint = out_dir / CHECKPOINT_FILE
     if checkpoint.is_file():
-        movement = _restore(load_state(checkpoint), setup, trace, evaluations, timing)
+        try:
+            snapshot = load_state(checkpoint)
+        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
+            raise ConfigError(
+                f"checkpoint: {checkpoint} is unreadable ({exc}); delete it to restart the run"
+            ) from None
+        movement = _restore(snapshot, setup, trace, evaluations, timing)
     started = time.perf_counter()
 
     def evaluate_now() -> None:
         t0 = time.perf_counter()
-        ev = evaluate(learner, env, setup.benchmark, setup.eval_rng, movement)
+        ev = evaluate(learner, env, setup.benchmark, setup.eval_rng, movement, trace.own_outcomes())
         evaluations.append(ev)
         timing.evaluation += time.perf_counter() - t0
         t0 = time.perf_counter()
@@ -401,7 +418,7 @@ def _existing_config(out_dir: Path) -> RunConfig | None:
         return None
     try:
         return RunConfig.from_dict(json.loads(path.read_text())["config"])
-    except (json.JSONDecodeError, KeyError, ConfigError) as exc:
+    except (json.JSONDecodeError, UnicodeDecodeError, OSError, KeyError, ConfigError) as exc:
         raise ConfigError(f"out: {path} is not a valid sgim run config ({exc})") from None
 
 

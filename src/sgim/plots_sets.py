@@ -2,11 +2,14 @@
 
 from __future__ import annotations
 
+import io
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike
 
+from sgim.io import atomic_write_bytes
 from sgim.sets import BenchmarkSet, TeachingSet
 
 if TYPE_CHECKING:
@@ -105,7 +108,9 @@ def shipped_figure(env_name: str, out: str, *, title: str | None = None) -> None
 
     fig = Figure(figsize=(8.5, 5), layout="constrained")
     plot_sets(bench, teach, reach, fig.add_subplot(), title=title or f"F4: {env_name} sets")
-    fig.savefig(out, dpi=110)
+    buf = io.BytesIO()
+    fig.savefig(buf, format=Path(out).suffix.lstrip(".") or "png", dpi=110)
+    atomic_write_bytes(out, buf.getvalue())
 
 
 if __name__ == "__main__":

@@ -237,7 +237,10 @@ def load_demonstrations(
     if not p.is_file():
         raise ConfigError(f"teacher.file: file not found: {p}")
     n_a, n_y = motor_space.dim, outcome_space.dim
-    rows = _read_csv(p, n_a, n_y) if p.suffix.lower() == ".csv" else _read_json(p)
+    try:
+        rows = _read_csv(p, n_a, n_y) if p.suffix.lower() == ".csv" else _read_json(p)
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError(f"teacher.file: cannot read {p} ({exc})") from None
     if not rows:
         raise ConfigError(f"teacher.file: {p}: no demonstrations")
     lo_y = outcome_space.low - outcome_tolerance

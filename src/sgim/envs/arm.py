@@ -67,7 +67,11 @@ class PlanarArm:
         """Noise-free end-effector positions of ``(B, joints)`` actions."""
         a = np.atleast_2d(np.asarray(actions, dtype=float))
         phi = np.cumsum(a * self.joint_range, axis=1)
-        return np.stack([np.cos(phi) @ self._lengths, np.sin(phi) @ self._lengths], axis=1)
+        # elementwise product and a row-wise sum, not a BLAS matrix-vector product, whose
+        # rounding can depend on the batch size: a movement's outcome must not
+        x = (np.cos(phi) * self._lengths).sum(axis=1)
+        y = (np.sin(phi) * self._lengths).sum(axis=1)
+        return np.stack([x, y], axis=1)
 
     def execute(self, actions: ArrayLike, rng: np.random.Generator) -> Outcomes:
         a = check_actions(actions, self.motor_space)

@@ -99,7 +99,8 @@ class RareRegion:
     def forward(self, actions: ArrayLike) -> FloatArray:
         """Noise-free outcomes of ``(B, dims)`` actions."""
         a = np.atleast_2d(np.asarray(actions, dtype=float))
-        m = np.tanh(1.2 * a @ self._w.T)
+        # row-wise sums, not BLAS: the rounding of a matrix product can depend on the batch size
+        m = np.tanh(1.2 * (a[:, None, :] * self._w[None, :, :]).sum(axis=2))
         main = np.stack([0.45 + 0.45 * m[:, 0], 0.45 * m[:, 1]], axis=1)
         r = self.rare_dims
         rare = np.asarray(RARE_CENTRE) + self.rare_half * a[:, r : r + 2]

@@ -171,7 +171,9 @@ class Tutoring:
         return self.motor_space.clip(actions + u)
 
     def take_pending(self, n_max: int) -> Proposal:
-        b = min(max(1, n_max), len(self.pending))
+        # never past the next demonstration, which cancels the rest of the block: the schedule
+        # must not depend on how the experiment loop batches movements
+        b = min(max(1, n_max), len(self.pending), max(1, self.next_demo - self.movements))
         actions, self.pending = self.pending[:b], self.pending[b:]
         return self.proposal(
             actions,
@@ -374,8 +376,13 @@ class DemosOnly:
                 Strategy.RANDOM,
                 modes,
             )
-        pick = self.rng.integers(n_recv, size=b)
-        actions = t.variations(t.received_actions[pick], self.rng)
+        # one movement at a time (pick, then its noise), so that the random stream is consumed
+        # the same way whatever the batch size and the evaluation period
+        pick = np.empty(b, dtype=np.int64)
+        actions = np.empty((b, self.motor_space.dim))
+        for i in range(b):
+            pick[i] = self.rng.integers(n_recv)
+            actions[i] = t.variations(t.received_actions[pick[i]][None, :], self.rng)[0]
         return t.proposal(actions, t.received_outcomes[pick].copy(), Strategy.IMITATE, modes)
 
     def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray:

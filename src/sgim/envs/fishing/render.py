@@ -10,6 +10,7 @@ Pillow (installed with matplotlib). Without a backend, ``RenderError`` says what
 from __future__ import annotations
 
 import importlib
+import io
 import os
 from pathlib import Path
 from typing import Any
@@ -19,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sgim.envs.base import Status
+from sgim.io import atomic_write_bytes
 
 INSTALL_HINT = (
     "install an OpenGL backend: `apt-get install -y libegl1 libegl-mesa0 libgl1-mesa-dri` (EGL) or "
@@ -181,14 +183,20 @@ def _write(frames: list[NDArray[np.uint8]], path: Path, fps: int) -> None:
         from PIL import Image
     except ImportError as exc:  # pragma: no cover - Pillow comes with matplotlib
         raise RenderError("writing images needs Pillow: `pip install pillow`") from exc
-    path.parent.mkdir(parents=True, exist_ok=True)
     images = [Image.fromarray(f) for f in frames]
+    buf = io.BytesIO()
     if path.suffix.lower() == ".png":
-        images[0].save(path)
+        images[0].save(buf, format="PNG")
     else:
         images[0].save(
-            path, save_all=True, append_images=images[1:], duration=int(1000 / fps), loop=0
+            buf,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=int(1000 / fps),
+            loop=0,
         )
+    atomic_write_bytes(path, buf.getvalue())  # a reader never sees half an image
 
 
 def main(argv: list[str] | None = None) -> None:
