@@ -19,8 +19,6 @@ from __future__ import annotations
 import csv
 import io
 import json
-import platform
-import subprocess
 import time
 import zipfile
 from collections.abc import Callable
@@ -31,13 +29,13 @@ from typing import Any, Literal
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from sgim import __version__
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
 from sgim.envs import Environment, Status, make_env
 from sgim.evaluation import EVALUATION_COLUMNS, Evaluation, evaluate
 from sgim.io import atomic_savez, atomic_write_json, atomic_write_text, load_state, save_state
 from sgim.learners import LearnerContext, make_learner
 from sgim.learners.base import Learner, Proposal, rng_state, set_rng_state
+from sgim.provenance import git_revision, versions
 from sgim.sets import BenchmarkSet, default_benchmark
 from sgim.spaces import Box, FloatArray
 
@@ -381,35 +379,7 @@ def _csv(evaluations: list[Evaluation]) -> str:
 
 
 def _config_record(config: RunConfig) -> dict[str, Any]:
-    import mujoco
-    import scipy
-
-    return {
-        "config": config.to_dict(),
-        "versions": {
-            "sgim": __version__,
-            "python": platform.python_version(),
-            "numpy": np.__version__,
-            "scipy": scipy.__version__,
-            "mujoco": mujoco.__version__,
-        },
-        "git_revision": _git_revision(),
-    }
-
-
-def _git_revision() -> str | None:
-    try:
-        out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=Path(__file__).parent,
-            capture_output=True,
-            text=True,
-            timeout=5,
-            check=True,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() or None
+    return {"config": config.to_dict(), "versions": versions(), "git_revision": git_revision()}
 
 
 def _existing_config(out_dir: Path) -> RunConfig | None:

@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from sgim.envs.base import Environment
 from sgim.io import atomic_savez, atomic_write_json
+from sgim.provenance import git_revision, versions
 from sgim.spaces import Box, FloatArray
 
 IntArray = NDArray[np.int64]
@@ -605,8 +606,8 @@ def build_sets(
         * repeats,
         "wall_s": {"pool": t_pool, "teaching": t_teach, **times},
         "box": benchmark.grid.box.to_json(),
-        "versions": _versions(),
-        "git_revision": _git_revision(),
+        "versions": versions(),
+        "git_revision": git_revision(),
     }
     return BuiltSets(benchmark, teaching, pool_, provenance)
 
@@ -632,27 +633,6 @@ def write_sets(out: str | Path, built: BuiltSets, *, actions: bool = True) -> li
     atomic_savez(d / REACHABLE_FILE, arrays)
     atomic_write_json(d / PROVENANCE_FILE, built.provenance)
     return [d / f for f in (BENCHMARK_FILE, TEACHING_FILE, REACHABLE_FILE, PROVENANCE_FILE)]
-
-
-def _git_revision() -> str | None:
-    from sgim.experiment import _git_revision as revision
-
-    return revision()
-
-
-def _versions() -> dict[str, str]:
-    import platform
-
-    import scipy
-
-    from sgim import __version__
-
-    return {
-        "sgim": __version__,
-        "python": platform.python_version(),
-        "numpy": np.__version__,
-        "scipy": scipy.__version__,
-    }
 
 
 def random_amplitude_babbling(

@@ -46,11 +46,10 @@ import numpy as np
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
 from sgim.experiment import CONFIG_FILE, RESULT_FILE, TRACE_FILE, RunConfig, load_run
 from sgim.io import atomic_write_json
+from sgim.teachers import TEACHING_LEARNERS  # their teacher.period is the preset's demo_every
 
 #: the paper's four algorithms (SPEC §8), in figure order
 ALL_LEARNERS: tuple[str, ...] = ("random", "sagg-riac", "sgim-d", "demos-only")
-#: learners given a teacher, whose ``teacher.period`` is the preset's ``demo_every`` (SPEC §4)
-TEACHING_LEARNERS: tuple[str, ...] = ("sgim-d", "demos-only")
 TASK_SPACES: tuple[str, ...] = ("small", "large")
 
 SWEEP_FILE = "sweep.json"
