@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import base64
 import csv
 import json
 import math
@@ -250,6 +251,9 @@ def test_report_builds_with_claims_figures_timing(sweep: Path) -> None:
         assert f'<td class="l">{cid}</td>' in html
     assert sorted(rep.figures) == ["F1", "F2", "F3", "F4"]
     assert html.count("data:image/png;base64,") == 4
+    for name in ("F1", "F2", "F3", "F4"):  # the same images as files
+        png = (sweep / "figures" / f"{name}.png").read_bytes()
+        assert png.startswith(b"\x89PNG") and base64.b64encode(png).decode() == rep.figures[name]
     assert all(f'id="{f}"' in html for f in ("F1", "F2", "F3", "F4"))
     assert "Where the time went" in html and "environment %" in html
     assert "no_such_param" in html  # the failed runs are listed with their error

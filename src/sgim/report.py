@@ -4,7 +4,8 @@
 ``sweep.json`` (failures, sessions) and the ``benchmark.json``/``teaching.json`` the sweep saved,
 and writes
 
-- ``report.html``: figures F1-F4 embedded as base64 PNG, per-condition results, the claims C1-C6
+- ``report.html``: figures F1-F4 embedded as base64 PNG (also written to ``figures/F*.png``),
+  per-condition results, the claims C1-C6
   with verdicts and test numbers (``sgim.stats``), where the time went (each run's
   ``result.json`` ``timing_s``: environment, learner, evaluation, io), failed runs, the preset;
 - ``summary.csv``: one row per run (condition, seed, status, final errors, coverage, times);
@@ -32,7 +33,7 @@ import numpy as np
 
 from sgim import __version__, stats
 from sgim.config import ConfigError
-from sgim.io import atomic_write_json, atomic_write_text
+from sgim.io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from sgim.sets import BenchmarkSet, TeachingSet
 from sgim.stats import (
     Claim,
@@ -60,6 +61,8 @@ if TYPE_CHECKING:
 REPORT_FILE = "report.html"
 SUMMARY_FILE = "summary.csv"
 CLAIMS_FILE = "claims.json"
+#: the report's figures as PNG files, next to report.html
+FIGURES_DIR = "figures"
 #: seed of the report's bootstrap generator
 REPORT_SEED = 20110824
 #: parts of a run's time in ``result.json`` ``timing_s``
@@ -596,6 +599,8 @@ def build_report(
     )
     write_summary_csv(rows, root / SUMMARY_FILE)
     atomic_write_json(root / CLAIMS_FILE, [asdict(c) for c in claims])
+    for name, data in pngs.items():  # the same figures as files, for papers and READMEs
+        atomic_write_bytes(root / FIGURES_DIR / f"{name}.png", base64.b64decode(data))
     return Report(html_out, root / SUMMARY_FILE, root / CLAIMS_FILE, claims, conditions, rows, pngs)
 
 
