@@ -4,8 +4,10 @@ from __future__ import annotations
 
 import csv
 import json
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -144,6 +146,33 @@ def test_cli_bad_input_exits_2_with_one_line(tmp_path: Path, args: list[str], me
     assert "Traceback" not in res.stderr
     assert len(res.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "r").exists()  # nothing half-written
+
+
+def test_cli_usage_errors_exit_2(tmp_path: Path) -> None:
+    for args in (["run", "--bogus"], ["run", "--out", "r", "--movements", "abc"], ["nope"]):
+        res = _cli(*args, cwd=tmp_path)
+        assert res.returncode == 2, (args, res.stderr)
+        assert "Traceback" not in res.stderr and "internal error" not in res.stderr
+
+
+def test_cli_ctrl_c_exits_130_and_the_run_resumes(tmp_path: Path) -> None:
+    args = ["run", "--out", "r", "--env", "arm50", "--movements", "200000", "--eval-every", "100"]
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "sgim.cli", *args, "--quiet"],
+        cwd=tmp_path,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    deadline = time.monotonic() + 60
+    while not (tmp_path / "r" / "checkpoint.npz").exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130
+    assert "--resume" in err and "Traceback" not in err
+    with (tmp_path / "r" / "evaluation.csv").open() as fh:
+        assert len(list(csv.DictReader(fh))) >= 1
+    assert not (tmp_path / "r" / "result.json").exists()
 
 
 def test_cli_unreadable_inputs_exit_2(tmp_path: Path) -> None:

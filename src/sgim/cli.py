@@ -82,17 +82,20 @@ def run_command(
     if quiet:
         result = run(cfg, out, resume=resume)
     else:
-        with _progress() as bar:
-            task = bar.add_task(f"{cfg.learner} on {cfg.env}", total=cfg.movements)
+        bar = _progress()
+        task = bar.add_task(f"{cfg.learner} on {cfg.env}", total=cfg.movements)
 
-            def on_progress(done: int, total: int, ev: Any) -> None:
-                bar.update(task, completed=done)
-                if ev is not None:
-                    bar.update(
-                        task, description=f"{cfg.learner} on {cfg.env}  error {ev.mean_error:.3f}"
-                    )
+        def on_progress(done: int, total: int, ev: Any) -> None:
+            bar.start()  # shown from the first movement on, i.e. once the config is valid
+            bar.update(task, completed=done)
+            if ev is not None:
+                label = f"{cfg.learner} on {cfg.env}  error {ev.mean_error:.3f}"
+                bar.update(task, description=label)
 
+        try:
             result = run(cfg, out, resume=resume, progress=on_progress)
+        finally:
+            bar.stop()
     final = result["final"]
     console.print(
         f"[bold]{out}[/]: {cfg.movements} movements, mean error {final['mean_error']:.4f}, "
@@ -203,26 +206,24 @@ _mount_subcommands()
 
 
 def main() -> None:
-    """Console entry point: user errors exit 2 with one line, never a traceback."""
+    """Console entry point: user errors exit 2 with one line, never a traceback.
+
+    Typer runs in standalone mode: its own usage errors print and exit with code 2 and Ctrl-C
+    exits with 130; sgim's ``ConfigError``/``UserError`` are caught here.
+    """
     try:
-        app(standalone_mode=False)
+        app()
     except (ConfigError, UserError) as exc:
         err_console.print(f"[red]error:[/] {exc}", highlight=False, soft_wrap=True)
         sys.exit(2)
-    except typer.Exit as exc:
-        sys.exit(exc.exit_code)
-    except typer.Abort:
-        err_console.print("aborted")
-        sys.exit(130)
+    except SystemExit as exc:
+        if exc.code == 130:
+            err_console.print("interrupted; continue with the same command and --resume")
+        raise
     except KeyboardInterrupt:
-        err_console.print("interrupted; resume with --resume")
+        err_console.print("interrupted; continue with the same command and --resume")
         sys.exit(130)
     except Exception as exc:  # noqa: BLE001 - last line of defence for users
-        import click
-
-        if isinstance(exc, click.ClickException):
-            exc.show()
-            sys.exit(exc.exit_code)
         if os.environ.get("SGIM_DEBUG"):
             raise
         err_console.print(
@@ -234,6 +235,3 @@ def main() -> None:
 
 if __name__ == "__main__":
     main()
-
-
-__all__ = ["app", "json", "main"]

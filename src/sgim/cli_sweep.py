@@ -215,22 +215,10 @@ def register(app: typer.Typer) -> None:
     app.command("report")(report_command)
 
 
-def _standalone() -> typer.Typer:
-    app = typer.Typer(no_args_is_help=True, add_completion=False, pretty_exceptions_enable=False)
-    register(app)
-    return app
-
-
 if __name__ == "__main__":
-    import sys
+    from sgim.cli import main
 
-    try:
-        _standalone()(standalone_mode=False)
-    except ConfigError as exc:
-        err_console.print(f"[red]error:[/] {exc}", highlight=False)
-        sys.exit(2)
-    except typer.Exit as exc:
-        sys.exit(exc.exit_code)
+    main()
 
 
 __all__ = ["register", "reproduce_command", "report_command", "resolve_preset"]
