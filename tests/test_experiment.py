@@ -228,3 +228,24 @@ def test_sagg_riac_beats_random_on_the_50_joint_arm(tmp_path: Path) -> None:
     # measured: SAGG-RIAC 0.060 against random 0.070 on average, better on 4 of 5 seeds
     assert sagg.mean() < 0.9 * rand.mean(), (sagg, rand)
     assert np.sum(sagg < rand) >= 4, (sagg, rand)
+
+
+@pytest.mark.parametrize("learner", ["random", "sagg-riac", "sgim-d", "demos-only"])
+def test_failed_movements_stay_out_of_memory(tmp_path: Path, learner: str) -> None:
+    from sgim.envs.base import Outcomes, Status
+    from sgim.experiment import build
+
+    setup = build(RunConfig.from_dict({**SMALL, "learner": learner}))
+    lrn, env = setup.learner, setup.env
+    for _ in range(30):
+        proposal = lrn.ask(4)
+        res = env.execute(proposal.actions, setup.env_rng)
+        status = np.full(len(proposal), Status.OK, dtype=np.int8)
+        status[0] = Status.TIMEOUT  # the first movement of every batch fails
+        rest = np.where((status == Status.OK)[:, None], res.outcomes, env.rest_outcome)
+        before = len(lrn.memory)
+        gamma = lrn.tell(proposal, Outcomes(rest, status))
+        assert len(lrn.memory) == before + len(proposal) - 1
+        assert not np.any(np.all(lrn.memory.outcomes[before:] == env.rest_outcome, axis=1))
+        if not np.isnan(gamma[0]):  # a failed attempt: Sim = -D(g, rest) / D(g, rest) = -1
+            assert gamma[0] == -1.0

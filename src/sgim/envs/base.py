@@ -35,6 +35,8 @@ class Outcomes:
 
     ``outcomes`` is ``(B, n_y)`` and always finite: for a movement whose ``status`` is not ``OK``
     it holds the environment's ``rest_outcome`` (what the learner observes when nothing happened).
+    Learners keep such movements out of their memory (``sgim.learners.base.remember``) but count
+    them, record them and score their goal's competence on the rest outcome.
     """
 
     outcomes: FloatArray

@@ -91,6 +91,21 @@ def attempt_competences(
     return gamma
 
 
+def remember(memory: Memory, actions: FloatArray, outcomes: Outcomes) -> None:
+    """Add the movements whose status is OK to ``memory``.
+
+    A failed movement (the hook never landed, the simulation diverged, ...) observed the rest
+    outcome as a stand-in; in memory it would teach the inverse model "this action -> rest".
+    It still counts in the budget, in the trace and, as a failed attempt at its goal, in the
+    interest model.
+    """
+    ok = outcomes.ok
+    if np.all(ok):
+        memory.add(actions, outcomes.outcomes)
+    elif np.any(ok):
+        memory.add(actions[ok], outcomes.outcomes[ok])
+
+
 def no_goals(b: int, n_y: int) -> FloatArray:
     return np.full((b, n_y), np.nan)
 

@@ -9,7 +9,15 @@ import numpy as np
 
 from sgim.envs.base import Outcomes
 from sgim.inverse import InverseModel
-from sgim.learners.base import Proposal, Strategy, codes, no_goals, rng_state, set_rng_state
+from sgim.learners.base import (
+    Proposal,
+    Strategy,
+    codes,
+    no_goals,
+    remember,
+    rng_state,
+    set_rng_state,
+)
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 
@@ -48,7 +56,7 @@ class RandomBabbling:
         )
 
     def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray:
-        self.memory.add(proposal.actions, outcomes.outcomes)
+        remember(self.memory, proposal.actions, outcomes)
         return np.full(len(proposal), np.nan)
 
     def infer(self, goals: FloatArray) -> FloatArray:

@@ -26,6 +26,7 @@ from sgim.learners.base import (
     Strategy,
     attempt_competences,
     codes,
+    remember,
     rng_state,
     set_rng_state,
 )
@@ -100,7 +101,7 @@ class SaggRiac:
 
     def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray:
         y = outcomes.outcomes
-        self.memory.add(proposal.actions, y)
+        remember(self.memory, proposal.actions, outcomes)
         gamma = attempt_competences(proposal.goals, y, self.rest_outcome, self.params.eps_sim)
         for g, c in zip(proposal.goals, gamma, strict=True):
             if not np.isnan(c):

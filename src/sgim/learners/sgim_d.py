@@ -49,6 +49,7 @@ from sgim.learners.base import (
     attempt_competences,
     codes,
     no_goals,
+    remember,
     rng_state,
     set_rng_state,
 )
@@ -387,7 +388,7 @@ class DemosOnly:
 
     def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray:
         y = outcomes.outcomes
-        self.memory.add(proposal.actions, y)
+        remember(self.memory, proposal.actions, outcomes)
         gamma = attempt_competences(proposal.goals, y, self.rest_outcome, self.params.eps_sim)
         self.tutoring.movements += len(proposal)
         return gamma
