@@ -431,3 +431,15 @@ def test_bad_constructor_arguments() -> None:
         InterestModel((0, 1))  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="params"):
         InterestModel(UNIT2, {"g_max": 3})  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize(("literal", "expected"), [(False, 2.0 / 4), (True, 2.0 / 50)])
+def test_interest_below_zeta_divides_by_window_or_zeta(literal: bool, expected: float) -> None:
+    model = InterestModel(Box.cube(2), InterestParams(zeta=50, divide_by_zeta=literal))
+    for gamma in (-1.0, -1.0, 0.0, 0.0):  # older half sums to -2, newer half to 0
+        model.update(np.array([0.1, 0.1]), gamma)
+    assert model.leaves()[0].interest == pytest.approx(expected)
+    back = InterestModel.from_state(model.state())
+    assert back.leaves()[0].interest == pytest.approx(expected)
+    with pytest.raises(ValueError, match="divide_by_zeta must be true or false"):
+        InterestParams(divide_by_zeta=1)  # type: ignore[arg-type]

@@ -80,6 +80,9 @@ class InterestParams:
     mode_probabilities: tuple[float, float, float] = (0.7, 0.2, 0.1)
     #: mode 3 noise: std = mode3_sigma * leaf size, per dimension
     mode3_sigma: float = 0.1
+    #: divide the progress by ``zeta`` even when a region holds fewer than ``zeta`` goals (the
+    #: paper's formula read literally); default: by the number of goals in the window
+    divide_by_zeta: bool = False
     _thresholds: tuple[float, float] = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -87,6 +90,8 @@ class InterestParams:
             raise ValueError(f"g_max must be an int >= 1, got {self.g_max!r}")
         if not _is_int(self.zeta) or self.zeta < 2 or self.zeta % 2:
             raise ValueError(f"zeta must be an even int >= 2, got {self.zeta!r}")
+        if not isinstance(self.divide_by_zeta, bool):
+            raise ValueError(f"divide_by_zeta must be true or false, got {self.divide_by_zeta!r}")
         if not _is_int(self.max_depth) or self.max_depth < 0:
             raise ValueError(f"max_depth must be an int >= 0, got {self.max_depth!r}")
         object.__setattr__(self, "g_max", int(self.g_max))
@@ -129,6 +134,7 @@ class InterestParams:
             "max_depth": self.max_depth,
             "mode_probabilities": list(self.mode_probabilities),
             "mode3_sigma": self.mode3_sigma,
+            "divide_by_zeta": self.divide_by_zeta,
         }
 
     @classmethod
@@ -139,6 +145,7 @@ class InterestParams:
             max_depth=d["max_depth"],
             mode_probabilities=tuple(d["mode_probabilities"]),
             mode3_sigma=d["mode3_sigma"],
+            divide_by_zeta=bool(d.get("divide_by_zeta", False)),
         )
 
 
@@ -152,18 +159,21 @@ class Region:
     depth: int
 
 
-def _window_interest(gam: FloatArray, zeta: int) -> float:
-    """``|Σ older half - Σ newer half| / m`` over the ``m`` newest of ``gam`` (time order)."""
+def _window_interest(gam: FloatArray, zeta: int, literal: bool = False) -> float:
+    """``|Σ older half - Σ newer half| / m`` over the ``m`` newest of ``gam`` (time order);
+    ``/ zeta`` instead when ``literal``."""
     n = int(gam.shape[0])
     m = min(n, zeta) & ~1
     if m < 2:
         return 0.0
     h = m // 2
     w = gam[n - m :]
-    return abs(float(w[:h].sum()) - float(w[h:].sum())) / m
+    return abs(float(w[:h].sum()) - float(w[h:].sum())) / (zeta if literal else m)
 
 
-def _subset_interests(member: NDArray[np.bool_], gam: FloatArray, zeta: int) -> FloatArray:
+def _subset_interests(
+    member: NDArray[np.bool_], gam: FloatArray, zeta: int, literal: bool = False
+) -> FloatArray:
     """Interest of each row's subset (``member``: ``(C, n)``, columns in time order)."""
     cnt = member.sum(axis=1)
     m = np.minimum(cnt, zeta) // 2 * 2
@@ -173,12 +183,18 @@ def _subset_interests(member: NDArray[np.bool_], gam: FloatArray, zeta: int) -> 
     newer = member & (from_end <= h[:, None])
     older = member & (from_end > h[:, None]) & (from_end <= m[:, None])
     diff = older.astype(float) @ gam - newer.astype(float) @ gam
-    out: FloatArray = np.where(m > 0, np.abs(diff) / np.maximum(m, 1), 0.0)
+    denominator = np.full_like(m, zeta) if literal else np.maximum(m, 1)
+    out: FloatArray = np.where(m > 0, np.abs(diff) / denominator, 0.0)
     return out
 
 
 def _best_cut(
-    goals: FloatArray, gam: FloatArray, zeta: int, low: FloatArray, high: FloatArray
+    goals: FloatArray,
+    gam: FloatArray,
+    zeta: int,
+    low: FloatArray,
+    high: FloatArray,
+    literal: bool = False,
 ) -> tuple[int, float] | None:
     """The split ``(dim, cut)`` maximising ``|R1| |R2| |interest(R1) - interest(R2)|``.
 
@@ -211,8 +227,8 @@ def _best_cut(
             c = cut[s : s + step]
             left = x[None, :] <= c[:, None]
             n_left = left.sum(axis=1)
-            i_left = _subset_interests(left, gam, zeta)
-            i_right = _subset_interests(~left, gam, zeta)
+            i_left = _subset_interests(left, gam, zeta, literal)
+            i_right = _subset_interests(~left, gam, zeta, literal)
             bal = n_left.astype(float) * (n - n_left).astype(float)
             scores.append(bal * np.abs(i_left - i_right))
             balance.append(bal)
@@ -416,7 +432,8 @@ class InterestModel:
         slot = self._node_slot[node]
         leaf = self._leaves[slot]
         leaf.append(gid, c, gl)
-        self._interest[slot] = _window_interest(leaf.gam[: leaf.n], self._params.zeta)
+        p = self._params
+        self._interest[slot] = _window_interest(leaf.gam[: leaf.n], p.zeta, p.divide_by_zeta)
         if self._splittable(leaf):
             self._split_from(slot)
 
@@ -434,7 +451,8 @@ class InterestModel:
             ids = leaf.ids[: leaf.n]
             gam = leaf.gam[: leaf.n]
             x = self._goals[ids]
-            found = _best_cut(x, gam, self._params.zeta, leaf.low, leaf.high)
+            p = self._params
+            found = _best_cut(x, gam, p.zeta, leaf.low, leaf.high, p.divide_by_zeta)
             if found is None:
                 continue
             dim, cut = found
@@ -474,9 +492,9 @@ class InterestModel:
         self._leaves.append(right)
         if right_slot == self._interest.shape[0]:
             self._interest = np.concatenate([self._interest, np.zeros_like(self._interest)])
-        zeta = self._params.zeta
-        self._interest[slot] = _window_interest(left.gam[: left.n], zeta)
-        self._interest[right_slot] = _window_interest(right.gam[: right.n], zeta)
+        zeta, literal = self._params.zeta, self._params.divide_by_zeta
+        self._interest[slot] = _window_interest(left.gam[: left.n], zeta, literal)
+        self._interest[right_slot] = _window_interest(right.gam[: right.n], zeta, literal)
 
     # ----------------------------------------------------------------------------- state
     def state(self) -> dict[str, Any]:
@@ -579,7 +597,8 @@ class InterestModel:
                 raise ValueError(f"state: a goal of leaf {s} lies outside its box")
             leaf = _Leaf(node, depths[node], lo, hi, ids, gammas[ids], x)
             leaves.append(leaf)
-            interest[s] = _window_interest(leaf.gam[: leaf.n], model._params.zeta)
+            p = model._params
+            interest[s] = _window_interest(leaf.gam[: leaf.n], p.zeta, p.divide_by_zeta)
         cap = max(256, 2 * n)
         model._goals = np.empty((cap, d), dtype=float)
         model._goals[:n] = goals
