@@ -98,9 +98,12 @@ def test_imitation_noise_is_uniform_and_clipped_to_the_motor_space() -> None:
     d = dev[:, free]
     assert np.mean(d) == pytest.approx(0.0, abs=0.005)
     assert np.var(d) == pytest.approx(0.2**2 / 3, rel=0.05)
-    clipped = ~free & (np.abs(demo.action) > 0.8)
-    if clipped.any():
-        assert np.any(np.abs(p.actions[:, clipped]) == 1.0)
+    # at the edge of the motor space the variations are clipped onto it, not dropped
+    edge = learner.tutoring.variations(
+        np.ones((2000, env.motor_space.dim)), np.random.default_rng(0)
+    )
+    assert np.all((edge >= 0.8 - 1e-12) & (edge <= 1.0))
+    assert np.mean(edge == 1.0) == pytest.approx(0.5, abs=0.03)
 
 
 def test_emulation_enters_memory_and_the_interest_tree() -> None:

@@ -25,6 +25,7 @@ Gaussian noise of standard deviation ``noise`` is added to each outcome coordina
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -67,7 +68,7 @@ class RareRegion:
         sign = np.where(np.arange(self.dims) % 2 == 0, 1.0, -1.0)
         self._w = np.stack([np.ones(self.dims), sign]) / np.sqrt(self.dims)
 
-    @property
+    @cached_property
     def motor_space(self) -> Box:
         return Box.cube(self.dims)
 
