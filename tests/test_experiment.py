@@ -44,7 +44,7 @@ def test_run_directory_contents(tmp_path: Path) -> None:
     with np.load(out / "trace.npz") as t:
         assert t["actions"].shape == (600, 3) and t["outcomes"].shape == (600, 2)
         assert t["goals"].shape == (600, 2) and t["competence"].shape == (600,)
-        assert set(np.unique(t["strategy"])) <= {1, 2}  # SAGG-RIAC explores or exploits
+        assert set(np.unique(t["strategy"])) == {1, 4}  # random or local exploration
         assert set(np.unique(t["goal_mode"])) == {1, 2, 3}
         assert np.all(t["competence"] <= 0) and np.all(t["competence"] >= -1)
 

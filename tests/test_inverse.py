@@ -30,7 +30,7 @@ def test_recovers_actions_of_a_smooth_map() -> None:
     mem = filled(arm, 4000, seed=1)
     rng = np.random.default_rng(2)
     goals = arm.forward(arm.motor_space.sample(rng, 300))
-    acts = InverseModel().infer(mem, goals, arm.motor_space)
+    acts = InverseModel(kind="reliability", distinct=False).infer(mem, goals, arm.motor_space)
     err = np.linalg.norm(arm.forward(acts) - goals, axis=1)
     assert np.mean(err) < 0.015  # measured 0.011-0.012 over seeds
     assert np.quantile(err, 0.9) < 0.03  # measured 0.020-0.022
@@ -51,7 +51,7 @@ def test_reliability_prefers_the_reproducible_neighbourhood() -> None:
     mem.add(acts, outs)
     motor = Box([-1.0], [1.0])
     goal = np.zeros(2)
-    res = InverseModel().explain(mem, goal, motor)
+    res = InverseModel(kind="reliability", distinct=False).explain(mem, goal, motor)
     assert res.candidates[0, res.best[0]] == 9
     np.testing.assert_array_equal(res.neighbourhood[0], [9, 8, 7, 6, 5])
     pos0 = int(np.flatnonzero(res.candidates[0] == 0)[0])
@@ -60,7 +60,7 @@ def test_reliability_prefers_the_reproducible_neighbourhood() -> None:
     np.testing.assert_allclose(res.reliabilities[0, res.best[0]], 0.09 + 0.5 * 8e-5, rtol=1e-9)
     np.testing.assert_allclose(res.sigma, [np.sqrt(8e-5)], rtol=1e-9)
     np.testing.assert_allclose(res.actions, [[0.54]], atol=1e-4)  # weight on y = (0.09, 0)
-    near = InverseModel(alpha=0.0).explain(mem, goal, motor)
+    near = InverseModel(kind="reliability", distinct=False, alpha=0.0).explain(mem, goal, motor)
     assert near.candidates[0, near.best[0]] == 0
     assert near.sigma[0] == 0.0  # capped by the distance 0 of the goal to outcome 0
     np.testing.assert_array_equal(near.actions, [[0.0]])
@@ -88,7 +88,7 @@ def test_interpolation_hand_example() -> None:
     """L = {y0}; K_0 = all three points; a fixed sigma = 0.5 gives coef ∝ exp(-2 d^2)."""
     mem = Memory(2, 2)
     mem.add([[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], [[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]])
-    model = InverseModel(l_max=1, k_max=3, sigma=0.5)
+    model = InverseModel(kind="reliability", distinct=False, l_max=1, k_max=3, sigma=0.5)
     goal = np.array([0.2, 0.1])
     d2 = np.array([0.05, 0.65, 0.85])
     c = np.exp(-d2 / (2 * 0.25))
@@ -105,10 +105,11 @@ def test_batched_equals_single_bit_for_bit() -> None:
     mem = filled(arm, 3000, seed=4)
     goals = np.random.default_rng(5).uniform(-1, 1, (129, 2))
     for model in (
-        InverseModel(),
-        InverseModel(sigma=0.05),
-        InverseModel(sigma_cap=None, sigma_scale=0.5),
-        InverseModel(k_max=3, l_max=4),  # k_max != neighbourhood_k: computed on demand
+        InverseModel(kind="reliability", distinct=False),
+        InverseModel(kind="reliability", distinct=False, sigma=0.05),
+        InverseModel(kind="reliability", distinct=False, sigma_cap=None, sigma_scale=0.5),
+        # k_max != neighbourhood_k: computed on demand
+        InverseModel(kind="reliability", distinct=False, k_max=3, l_max=4),
     ):
         batch = model.infer(mem, goals, arm.motor_space)
         assert batch.shape == (129, 7)
@@ -121,7 +122,7 @@ def test_neighbourhood_cache_does_not_change_answers() -> None:
     arm = PlanarArm(joints=5)
     cached, plain = filled(arm, 1500, seed=6), filled(arm, 1500, seed=6, neighbourhood_k=None)
     goals = np.random.default_rng(7).uniform(-1, 1, (50, 2))
-    model = InverseModel()
+    model = InverseModel(kind="reliability", distinct=False)
     np.testing.assert_array_equal(
         model.infer(cached, goals, arm.motor_space), model.infer(plain, goals, arm.motor_space)
     )
@@ -130,11 +131,11 @@ def test_neighbourhood_cache_does_not_change_answers() -> None:
 def test_small_memory_uses_what_there_is_and_output_is_clipped() -> None:
     mem = Memory(2, 2)
     mem.add([[1.0, -1.0], [0.9, -0.8], [1.0, 1.0]], [[0.0, 0.0], [0.1, 0.0], [1.0, 1.0]])
-    res = InverseModel().explain(mem, [0.05, 0.0], Box.cube(2))
+    res = InverseModel(kind="reliability", distinct=False).explain(mem, [0.05, 0.0], Box.cube(2))
     assert res.candidates.shape == (1, 3) and res.neighbourhood.shape == (1, 3)
     np.testing.assert_allclose(res.coefficients.sum(), 1.0)
     small = Box([-0.5, -0.5], [0.5, 0.5])
-    a = InverseModel().infer(mem, [0.05, 0.0], small)
+    a = InverseModel(kind="reliability", distinct=False).infer(mem, [0.05, 0.0], small)
     assert a.shape == (2,) and np.all(np.abs(a) <= 0.5)
     np.testing.assert_array_equal(a, [0.5, -0.5])
 
@@ -160,7 +161,7 @@ def test_bad_hyperparameters_raise(kwargs: dict[str, object], match: str) -> Non
 
 
 def test_bad_calls_raise() -> None:
-    model = InverseModel()
+    model = InverseModel(kind="reliability", distinct=False)
     with pytest.raises(ValueError, match="memory is empty"):
         model.infer(Memory(2, 2), [0.0, 0.0], Box.cube(2))
     mem = Memory(2, 2)

@@ -310,7 +310,7 @@ def test_state_round_trip_answers_identically(tmp_path: Path, neigh: int | None)
 
 
 def _run(mem: Memory, rng: np.random.Generator, steps: int, arm: PlanarArm) -> None:
-    model = InverseModel()
+    model = InverseModel(kind="reliability", distinct=False)
     motor = arm.motor_space
     for _ in range(steps):
         g = rng.uniform(-1, 1, 2)

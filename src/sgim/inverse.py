@@ -1,7 +1,28 @@
-"""The reliability-weighted local inverse model ``y_g -> a_g`` (paper §5.2 "Exploitation
-Regime"; SPEC §2).
+"""Inverse models ``y_g -> a_g``: the action the learner believes reaches goal ``y_g``.
 
-For a goal ``y_g`` and the memory ``D``:
+Three kinds (``InverseModel.kind``; ``docs/inverse_model.md`` has the measured comparison):
+
+- ``"local-linear"`` (default): a local forward Jacobian fitted on an action neighbourhood and
+  inverted by damped least squares (below);
+- ``"reliability"``: the paper's reliability-weighted interpolation (paper §5.2 "Exploitation
+  Regime"; SPEC §2), by default over *distinct* actions (``distinct=True``: copies of one action
+  are one point, so replays do not pass for a neighbourhood); ``distinct=False`` is the paper
+  read literally;
+- ``"nearest"``: the action of the outcome nearest to the goal.
+
+**Local-linear.** ``i`` = the stored point whose outcome is nearest to ``y_g``, ``a_0 = a_i``;
+``K`` = the ``k_local`` stored actions nearest to ``a_0`` (``a_0`` included) with their outcomes.
+Centred on the means ``(a_m, y_m)`` of ``K``, the forward map is fitted by ridge regression,
+``J = dY^T (dA dA^T + lam I)^-1 dA`` (``lam = ridge * trace(dA dA^T)``), which keeps ``J`` in the
+span of the neighbourhood's action differences. The anchor is ``a_0``'s *fitted* outcome
+``y_hat = y_m + J (a_0 - a_m)`` (its observed outcome carries the noise that made it the nearest,
+the "winner's curse"), and the step is damped least squares,
+``da = J^T (J J^T + mu I)^-1 (y_g - y_hat)`` (``mu = damping * trace(J J^T)``), shortened to at
+most ``step_limit`` times the neighbourhood's radius ``max_k D(a_k, a_0)`` (the fit is only
+trusted where there are data). ``a_g = clip_A(a_0 + da)``. This is the standard local Jacobian of
+redundant-arm control; it moves toward the goal instead of replaying a stored action.
+
+**Reliability-weighted.** For a goal ``y_g`` and the memory ``D``:
 
 1. ``L``: the ``l_max`` nearest neighbours ``(y_l, a_l)`` of ``y_g`` among the outcomes of ``D``.
 2. For each ``l``: ``K_l``, the ``k_max`` nearest neighbours of ``a_l`` among the actions of ``D``
@@ -29,14 +50,22 @@ comparison that chose this rule.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
-from sgim.memory import FloatArray, IntArray, Memory, outcome_sq_distances
+from sgim.memory import (
+    FloatArray,
+    IntArray,
+    Memory,
+    action_sq_distances,
+    outcome_sq_distances,
+    outcome_variance,
+)
 from sgim.spaces import Box
 
-__all__ = ["InverseModel", "InverseResult", "gaussian_coefficients"]
+__all__ = ["INVERSE_KINDS", "InverseKind", "InverseModel", "InverseResult", "gaussian_coefficients"]
 
 
 def gaussian_coefficients(sq_dist: ArrayLike, sigma: ArrayLike) -> FloatArray:
@@ -96,35 +125,56 @@ class InverseResult:
     sigma: FloatArray
 
 
+InverseKind = Literal["local-linear", "reliability", "nearest"]
+#: the inverse-model kinds, in the order of the docs
+INVERSE_KINDS: tuple[InverseKind, ...] = ("local-linear", "reliability", "nearest")
+
+
 @dataclass(frozen=True, kw_only=True)
 class InverseModel:
-    """Local inverse model of SPEC §2 (paper §5.2). Hyperparameters (keyword-only):
+    """An inverse model (module docstring). Hyperparameters (keyword-only):
 
-    * ``l_max`` (10): outcome neighbours of the goal considered;
-    * ``k_max`` (5): action neighbours forming each candidate's neighbourhood ``K_l``;
-    * ``alpha`` (0.5, paper): weight of the neighbourhood's outcome variance in the reliability;
-    * ``sigma`` (``None``): a fixed Gaussian width in outcome units; ``None`` = adaptive,
-      ``min(sigma_scale * sqrt(var_best), sigma_cap * min_k D(y_k, y_g))`` (module docstring);
-    * ``sigma_scale`` (1.0): factor of the spread in the adaptive width;
-    * ``sigma_cap`` (2.0): the adaptive width is at most this many times the distance from the
-      goal to the nearest outcome of ``K_best``; ``None``: no cap.
+    * ``kind`` (``"local-linear"``): ``"local-linear"``, ``"reliability"`` or ``"nearest"``;
+    * local-linear: ``k_local`` (10) action neighbours fitted; ``ridge`` (1e-3) and ``damping``
+      (1e-3) the relative regularisations of the fit and of the step; ``step_limit`` (1.0) the
+      longest step in neighbourhood radii;
+    * reliability (SPEC §2): ``l_max`` (10) outcome neighbours of the goal considered; ``k_max``
+      (5) action neighbours forming each candidate's neighbourhood ``K_l``; ``alpha`` (0.5,
+      paper) the weight of the neighbourhood's outcome variance; ``sigma`` (``None``) a fixed
+      Gaussian width in outcome units, ``None`` = adaptive
+      ``min(sigma_scale * sqrt(var_best), sigma_cap * min_k D(y_k, y_g))``; ``sigma_scale``
+      (1.0); ``sigma_cap`` (2.0, ``None``: no cap); ``distinct`` (True): neighbourhoods of
+      distinct actions (False: the paper read literally, where copies of one action count).
 
-    ``l_max`` and ``k_max`` larger than the memory use what there is. For speed, ``k_max`` should
-    equal the memory's ``neighbourhood_k`` (both default to 5); any value gives the same answer.
+    ``l_max``/``k_max``/``k_local`` larger than the memory use what there is.
     """
 
+    kind: InverseKind = "local-linear"
+    k_local: int = 10
+    ridge: float = 1e-3
+    damping: float = 1e-3
+    step_limit: float = 1.0
     l_max: int = 10
     k_max: int = 5
     alpha: float = 0.5
     sigma: float | None = None
     sigma_scale: float = 1.0
     sigma_cap: float | None = 2.0
+    distinct: bool = True
 
     def __post_init__(self) -> None:
-        for name in ("l_max", "k_max"):
+        if self.kind not in INVERSE_KINDS:
+            raise ValueError(f"kind must be one of {', '.join(INVERSE_KINDS)}, got {self.kind!r}")
+        for name in ("l_max", "k_max", "k_local"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
                 raise ValueError(f"{name} must be a positive integer, got {v!r}")
+        for name in ("ridge", "damping", "step_limit"):
+            v = getattr(self, name)
+            if not _finite_real(v) or v <= 0:
+                raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        if not isinstance(self.distinct, bool):
+            raise ValueError(f"distinct must be true or false, got {self.distinct!r}")
         if not _finite_real(self.alpha) or self.alpha < 0:
             raise ValueError(f"alpha must be a finite number >= 0, got {self.alpha!r}")
         if self.sigma is not None and (not _finite_real(self.sigma) or self.sigma <= 0):
@@ -136,6 +186,19 @@ class InverseModel:
                 f"sigma_cap must be None or a finite number > 0, got {self.sigma_cap!r}"
             )
 
+    @property
+    def neighbourhood_k(self) -> int | None:
+        """The action-neighbourhood size a memory should keep up to date for this model."""
+        if self.kind == "local-linear":
+            return self.k_local
+        if self.kind == "reliability" and not self.distinct:
+            return self.k_max
+        return None
+
+    def new_memory(self, n_a: int, n_y: int) -> Memory:
+        """An empty memory indexed for this model (answers do not depend on the indexing)."""
+        return Memory(n_a, n_y, neighbourhood_k=self.neighbourhood_k)
+
     def infer(self, memory: Memory, goal: ArrayLike, motor_space: Box) -> FloatArray:
         """The action for ``goal`` ``(n_y,) -> (n_a,)``, or for goals ``(Q, n_y) -> (Q, n_a)``,
         clipped to ``motor_space``. Raises ``ValueError`` on an empty memory.
@@ -144,6 +207,8 @@ class InverseModel:
         floating-point operations as the batched :meth:`explain`, so both give identical bits.
         """
         g = np.asarray(goal, dtype=float)
+        if self.kind != "reliability" or self.distinct:
+            return self._infer_per_goal(memory, g, motor_space)
         if (
             g.ndim != 1
             or g.shape[0] != memory.n_y
@@ -174,8 +239,76 @@ class InverseModel:
         a_g = np.add.reduce(memory.actions[k_best] * coef[:, None], axis=0)
         return np.minimum(np.maximum(a_g, motor_space.low), motor_space.high)
 
+    def _infer_per_goal(self, memory: Memory, g: FloatArray, motor_space: Box) -> FloatArray:
+        """The kinds computed goal by goal (identical bits whatever the batch)."""
+        goals = _checked_goals(memory, g, motor_space)
+        one = {
+            "local-linear": self._local_linear,
+            "nearest": self._nearest,
+            "reliability": self._reliability_distinct,
+        }[self.kind]
+        out = np.empty((goals.shape[0], memory.n_a))
+        for q in range(goals.shape[0]):
+            out[q] = one(memory, goals[q])
+        out = np.minimum(np.maximum(out, motor_space.low), motor_space.high)
+        return out[0] if g.ndim == 1 else out
+
+    def _nearest(self, memory: Memory, g: FloatArray) -> FloatArray:
+        return memory.actions[memory._nearest_outcome_sq(g, 1)[1][0]]
+
+    def _local_linear(self, memory: Memory, g: FloatArray) -> FloatArray:
+        """One goal of the local-linear model (module docstring), before clipping."""
+        i0 = memory._nearest_outcome_sq(g, 1)[1][:1]
+        kidx = memory._neighbourhoods(i0, self.k_local)[0][0]
+        a = memory.actions[kidx]
+        y = memory.outcomes[kidx]
+        a0 = a[0]  # K_p lists p itself first (distance 0, ties by index: p is first or a copy)
+        if len(kidx) < 2:
+            return a0.copy()
+        a_m = np.add.reduce(a, axis=0) / len(kidx)
+        y_m = np.add.reduce(y, axis=0) / len(kidx)
+        da = a - a_m
+        dy = y - y_m
+        gram = da @ da.T  # (k, k): k << n_a, so the fit costs O(k^2 n_a)
+        lam = self.ridge * float(np.trace(gram))
+        if not lam > 0.0:  # all neighbours are one action: nothing to fit
+            return a0.copy()
+        jac = dy.T @ np.linalg.solve(gram + lam * np.eye(len(kidx)), da)  # (n_y, n_a)
+        jjt = jac @ jac.T
+        mu = self.damping * float(np.trace(jjt))
+        if not mu > 0.0:  # the outcomes do not vary over the neighbourhood
+            return a0.copy()
+        y_hat = y_m + jac @ (a0 - a_m)
+        step = jac.T @ np.linalg.solve(jjt + mu * np.eye(memory.n_y), g - y_hat)
+        radius = float(np.sqrt(action_sq_distances(a, a0).max()))
+        norm = float(np.sqrt(step @ step))
+        limit = self.step_limit * radius
+        if norm > limit:
+            step = step * (limit / norm)
+        return a0 + step
+
+    def _reliability_distinct(self, memory: Memory, g: FloatArray) -> FloatArray:
+        """The reliability-weighted model over neighbourhoods of distinct actions."""
+        d2_l, idx_l = memory._nearest_outcome_sq(g, self.l_max)
+        hoods = [_distinct_neighbours(memory, int(p), self.k_max) for p in idx_l]
+        var = np.array([outcome_variance(memory.outcomes[h]) for h in hoods])
+        best = int(np.argmin(np.sqrt(d2_l) + self.alpha * var))
+        k_best = hoods[best]
+        d2 = outcome_sq_distances(memory.outcomes[k_best], g)
+        if self.sigma is not None:
+            sigma = float(self.sigma)
+        else:
+            sigma = self.sigma_scale * float(np.sqrt(var[best]))
+            if self.sigma_cap is not None:
+                sigma = min(sigma, self.sigma_cap * float(np.sqrt(d2.min())))
+        coef = _coefficients(d2[None, :], np.array([sigma]))[0]
+        return np.add.reduce(memory.actions[k_best] * coef[:, None], axis=0)
+
     def explain(self, memory: Memory, goal: ArrayLike, motor_space: Box) -> InverseResult:
-        """:meth:`infer` with its intermediate quantities (always batched, leading axis ``Q``)."""
+        """:meth:`infer` with its intermediate quantities (always batched, leading axis ``Q``),
+        for ``kind="reliability"`` with ``distinct=False`` (the paper read literally)."""
+        if self.kind != "reliability" or self.distinct:
+            raise ValueError("explain: only for kind='reliability' with distinct=False")
         if len(memory) == 0:
             raise ValueError("memory is empty: the inverse model needs at least one (a, y) pair")
         if motor_space.dim != memory.n_a:
@@ -220,6 +353,37 @@ class InverseModel:
             coefficients=coef,
             sigma=sigma,
         )
+
+
+def _checked_goals(memory: Memory, g: FloatArray, motor_space: Box) -> FloatArray:
+    if len(memory) == 0:
+        raise ValueError("memory is empty: the inverse model needs at least one (a, y) pair")
+    if motor_space.dim != memory.n_a:
+        raise ValueError(
+            f"motor_space has dimension {motor_space.dim}, memory actions have {memory.n_a}"
+        )
+    goals = g[None, :] if g.ndim == 1 else g
+    if goals.ndim != 2 or goals.shape[1] != memory.n_y:
+        raise ValueError(
+            f"goal must have shape ({memory.n_y},) or (Q, {memory.n_y}), got {g.shape}"
+        )
+    if not np.all(np.isfinite(goals)):
+        raise ValueError(f"goal must be finite, got {goals.tolist()}")
+    return goals
+
+
+def _distinct_neighbours(memory: Memory, p: int, k: int) -> IntArray:
+    """The ``k`` stored points nearest to ``a_p`` counting each distinct action once (the first
+    stored copy stands for all), ``p``'s own action first."""
+    n = len(memory)
+    want = min(4 * k, n)
+    while True:
+        idx = memory._nearest_action_sq(memory.actions[p], want)[1]
+        _, first = np.unique(memory.actions[idx], axis=0, return_index=True)
+        keep = idx[np.sort(first)][:k]
+        if len(keep) >= k or want >= n:
+            return keep
+        want = min(2 * want, n)
 
 
 def _finite_real(v: object) -> bool:

@@ -9,7 +9,6 @@ competence of each attempt (NaN where a movement had no goal).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from enum import IntEnum
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
@@ -19,15 +18,7 @@ from sgim.competence import competence
 from sgim.envs.base import Outcomes
 from sgim.memory import Memory
 from sgim.spaces import FloatArray
-
-
-class Strategy(IntEnum):
-    """How a movement's action was produced (recorded per movement in ``trace.npz``)."""
-
-    RANDOM = 0  #: motor babbling, no goal
-    EXPLORE = 1  #: goal-directed exploration regime: a random action (SPEC §2)
-    EXPLOIT = 2  #: goal-directed exploitation regime: the inverse model (SPEC §2)
-    IMITATE = 3  #: a small variation of a demonstrated action (SPEC §4)
+from sgim.types import Strategy as Strategy  # re-exported: the learners' vocabulary
 
 
 @dataclass(frozen=True)

@@ -44,7 +44,7 @@ class RandomBabbling:
         self.motor_space = motor_space
         self.params = params or RandomParams()
         self.rng = rng
-        self.memory = Memory(motor_space.dim, n_outcomes)
+        self.memory = self.params.inverse.new_memory(motor_space.dim, n_outcomes)
 
     def ask(self, n_max: int = 1) -> Proposal:
         b = max(1, int(n_max))

@@ -1,14 +1,13 @@
 """SAGG-RIAC: self-generated goals where competence progresses (paper §2; SPEC §1-3).
 
-Each movement: the interest model proposes a goal ``y_g``; the low level then either explores
-(a uniform random action) with probability
+Each movement: the interest model proposes a goal ``y_g``; the low level (``sgim.lowlevel``:
+``"local"`` goal-directed local exploration by default, or ``"paper"``, the paper's §5.2 read
+literally) produces one action for it. The outcome enters memory; the goal and its competence
+``γ`` enter the interest model.
 
-    p_explore = min(1, explore_scale * D(y_c, y_g) / D(y_g, y_org)),
-
-where ``y_c`` is the outcome in memory closest to the goal (paper §5.2: "a probability
-proportional to dist(y_c, y_g)"; the normalisation by ``D(y_g, y_org)`` puts it on the scale of
-``Sim``), or exploits the reliability-weighted inverse model. The outcome enters memory; the goal
-and its competence ``γ`` enter the interest model.
+``PAPER_LOW_LEVEL`` holds the parameters of the reproduction "as written": the ``paper`` low
+level with the paper's reliability-weighted inverse model (copies of one action counting as a
+neighbourhood, as the paper's text reads).
 """
 
 from __future__ import annotations
@@ -30,6 +29,7 @@ from sgim.learners.base import (
     rng_state,
     set_rng_state,
 )
+from sgim.lowlevel import LOW_LEVELS, LocalParams, LowLevelKind, exploration_probability, reach
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 
@@ -40,10 +40,18 @@ class SaggRiacParams:
     inverse: InverseModel = InverseModel()
     #: tolerance of competence: a goal counts as reached when Sim > eps_sim (SPEC §1)
     eps_sim: float = -0.05
-    #: factor on the exploration probability (SPEC §2 default 1)
+    #: the low level: ``"local"`` (default) or ``"paper"`` (``sgim.lowlevel``)
+    low_level: LowLevelKind = "local"
+    #: parameters of the ``local`` low level
+    local: LocalParams = LocalParams()
+    #: ``paper`` low level: factor on the exploration probability (SPEC §2 default 1)
     explore_scale: float = 1.0
 
     def __post_init__(self) -> None:
+        if self.low_level not in LOW_LEVELS:
+            raise ValueError(
+                f"low_level must be one of {', '.join(LOW_LEVELS)}, got {self.low_level!r}"
+            )
         if not -1.0 <= self.eps_sim <= 0.0:
             raise ValueError(f"eps_sim must be in [-1, 0], got {self.eps_sim}")
         if not self.explore_scale >= 0.0:
@@ -69,25 +77,29 @@ class SaggRiac:
         self.task_space = task_space
         self.rest_outcome = np.asarray(rest_outcome, dtype=float)
         self.rng = rng
-        self.memory = Memory(motor_space.dim, task_space.dim)
+        self.memory = self.params.inverse.new_memory(motor_space.dim, task_space.dim)
         self.interest = InterestModel(task_space, self.params.interest)
 
     def exploration_probability(self, goal: FloatArray) -> float:
-        """``min(1, explore_scale * D(y_c, y_g) / D(y_g, y_org))``; 1 with an empty memory."""
-        if len(self.memory) == 0:
-            return 1.0
-        dist, _ = self.memory.nearest_outcomes(goal, 1)
-        d_c = float(dist[0])
-        d_org = float(np.linalg.norm(goal - self.rest_outcome))
-        if d_org == 0.0:
-            return 0.0 if d_c == 0.0 else 1.0
-        return min(1.0, self.params.explore_scale * d_c / d_org)
+        """The ``paper`` low level's ``min(1, explore_scale * D(y_c, y_g) / D(y_g, y_org))``."""
+        return exploration_probability(
+            self.memory, goal, self.rest_outcome, self.params.explore_scale
+        )
 
     def reach(self, goal: FloatArray) -> tuple[FloatArray, Strategy]:
-        """The low level (SPEC §2): one action aimed at ``goal``."""
-        if self.rng.random() < self.exploration_probability(goal):
-            return self.motor_space.sample(self.rng), Strategy.EXPLORE
-        return self.params.inverse.infer(self.memory, goal, self.motor_space), Strategy.EXPLOIT
+        """The low level (``sgim.lowlevel``, SPEC §2): one action aimed at ``goal``."""
+        p = self.params
+        return reach(
+            p.low_level,
+            memory=self.memory,
+            goal=goal,
+            inverse=p.inverse,
+            motor_space=self.motor_space,
+            rest_outcome=self.rest_outcome,
+            rng=self.rng,
+            local=p.local,
+            explore_scale=p.explore_scale,
+        )
 
     def ask(self, n_max: int = 1) -> Proposal:
         goal, mode = self.interest.sample(self.rng)
@@ -124,4 +136,10 @@ class SaggRiac:
         self.interest = InterestModel.from_state(state["interest"])
 
 
-__all__ = ["GoalMode", "SaggRiac", "SaggRiacParams"]
+#: ``learner_params`` of the reproduction "as written" (paper §5.2 read literally)
+PAPER_LOW_LEVEL: dict[str, Any] = {
+    "low_level": "paper",
+    "inverse": {"kind": "reliability", "distinct": False},
+}
+
+__all__ = ["PAPER_LOW_LEVEL", "GoalMode", "SaggRiac", "SaggRiacParams"]

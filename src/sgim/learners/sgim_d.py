@@ -345,7 +345,7 @@ class DemosOnly:
         self.motor_space = motor_space
         self.rest_outcome = np.asarray(rest_outcome, dtype=float)
         self.rng = rng
-        self.memory = Memory(motor_space.dim, n_outcomes)
+        self.memory = self.params.inverse.new_memory(motor_space.dim, n_outcomes)
         self.tutoring = Tutoring(
             teacher,
             motor_space,

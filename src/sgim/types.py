@@ -1,0 +1,21 @@
+"""Small shared types with no sgim dependencies."""
+
+from __future__ import annotations
+
+from enum import IntEnum
+
+__all__ = ["STRATEGY_NAMES", "Strategy"]
+
+
+class Strategy(IntEnum):
+    """How a movement's action was produced (recorded per movement in ``trace.npz``)."""
+
+    RANDOM = 0  #: motor babbling, no goal
+    EXPLORE = 1  #: goal-directed exploration: a uniform random action (SPEC §2)
+    EXPLOIT = 2  #: goal-directed exploitation: the inverse model's action (SPEC §2, ``paper``)
+    IMITATE = 3  #: a small variation of a demonstrated action (SPEC §4)
+    LOCAL = 4  #: goal-directed local exploration: the inverse model's action perturbed (``local``)
+
+
+#: display names, by code
+STRATEGY_NAMES: dict[int, str] = {int(s): s.name.lower() for s in Strategy}
