@@ -142,7 +142,7 @@ def test_figures_from_saved_runs(sweep: Path) -> None:
         assert np.array_equal(f1["sagg-riac"], t["outcomes"])
     f2 = f2_data(runs)
     assert list(f2) == ["small", "large"]
-    assert list(f2["small"]) == ["random", "sagg-riac", "sgim-d", "demos-only"]
+    assert list(f2["small"]) == ["random", "goal-random", "sagg-riac", "sgim-d", "demos-only"]
     mv, err = f2["large"]["sgim-d"]
     assert mv.tolist() == [0, 50, 100, 150, 200] and err.shape == (2, 5)
     assert err[1, -1] == pytest.approx(

@@ -238,7 +238,7 @@ def sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
     )  # 4 failing runs
     with ThreadPoolExecutor(2) as pool:
         result = run_sweep(preset, out, pool)
-    assert result.count("done") == 12 and result.count("failed") == 4
+    assert result.count("done") == 16 and result.count("failed") == 4
     return out
 
 

@@ -281,7 +281,23 @@ def test_shipped_sets_exist_for_fishing_rare_and_the_arms() -> None:
     assert {"fishing", "rare", "arm", "arm3", "arm7", "arm50"} <= set(SHIPPED)
 
 
-@pytest.mark.parametrize("name", [n for n in SHIPPED if n != "fishing"])
+#: the classic arm presets ship test goals only (``benchmarks/classic_arm_goals.py``)
+CLASSIC = ("arm50-classic", "arm7-classic")
+
+
+@pytest.mark.parametrize("name", CLASSIC)
+def test_classic_arm_goals_are_reachable_and_inside_the_task_space(name: str) -> None:
+    env = make_env(name)
+    bench = default_benchmark(env)
+    assert bench.goals.shape == (100, 2)
+    assert env.outcome_space.contains(bench.goals).all()
+    assert np.all(np.linalg.norm(bench.goals, axis=1) <= 1.0)  # links sum to 1
+    assert "classic_arm_goals.py" in bench.provenance and "seed 2011" in bench.provenance
+    # uniform in the reachable area, not clustered where random babbling lands
+    assert np.ptp(bench.goals[:, 0]) > 1.0 and np.ptp(bench.goals[:, 1]) > 1.0
+
+
+@pytest.mark.parametrize("name", [n for n in SHIPPED if n not in ("fishing", *CLASSIC)])
 def test_shipped_sets_match_their_environment(name: str) -> None:
     env = make_env(name)
     bench, teach = default_benchmark(env), default_teaching(env)

@@ -121,7 +121,13 @@ def test_presets_are_data() -> None:
         150,
         10,
     )
-    assert len(paper.conditions) == 8 and paper.env == "fishing"
+    assert len(paper.conditions) == 10 and paper.env == "fishing"  # 5 learners x 2 task spaces
+    as_written = PRESETS["paper-as-written"]
+    assert as_written.conditions == paper.conditions
+    assert as_written.learner_params["sagg-riac"]["low_level"] == "paper"
+    assert as_written.learner_params["random"] == {
+        "inverse": {"kind": "reliability", "distinct": False}
+    }
     quick = PRESETS["quick"]
     assert quick.conditions == paper.conditions and quick.movements < paper.movements
     assert Preset.from_dict(paper.to_dict()) == paper

@@ -34,12 +34,14 @@ if TYPE_CHECKING:
 #: display names and colours of the learners
 LABELS = {
     "random": "random",
+    "goal-random": "random goals",
     "sagg-riac": "SAGG-RIAC",
     "sgim-d": "SGIM-D",
     "demos-only": "demonstrations only",
 }
 COLOURS = {
     "random": "tab:gray",
+    "goal-random": "tab:orange",
     "sagg-riac": "tab:blue",
     "sgim-d": "tab:red",
     "demos-only": "tab:green",

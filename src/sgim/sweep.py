@@ -46,10 +46,13 @@ import numpy as np
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
 from sgim.experiment import CONFIG_FILE, RESULT_FILE, TRACE_FILE, RunConfig, load_run
 from sgim.io import atomic_write_json
+from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
 from sgim.teachers import TEACHING_LEARNERS  # their teacher.period is the preset's demo_every
 
 #: the paper's four algorithms (SPEC §8), in figure order
-ALL_LEARNERS: tuple[str, ...] = ("random", "sagg-riac", "sgim-d", "demos-only")
+ALL_LEARNERS: tuple[str, ...] = ("random", "goal-random", "sagg-riac", "sgim-d", "demos-only")
+#: learners that generate goals and so take SAGG-RIAC's low-level parameters
+GOAL_LEARNERS: frozenset[str] = frozenset({"goal-random", "sagg-riac", "sgim-d"})
 TASK_SPACES: tuple[str, ...] = ("small", "large")
 
 SWEEP_FILE = "sweep.json"
@@ -219,9 +222,22 @@ class Preset:
 #: ``paper``: the paper's protocol (SPEC §8). ``quick``: the same conditions, 4 seeds and 1250
 #: movements, evaluated every 250 movements with a demonstration every 150 (9 of them), sized
 #: to finish in under 10 minutes on 2 cores (docs/reproduce.md gives the measured time).
+def as_written(preset: Preset) -> Preset:
+    """``preset`` with the paper's §5.2 low level read literally for the goal learners
+    (``sgim.learners.sagg_riac.PAPER_LOW_LEVEL``) and the paper's inverse model for the others,
+    named ``<name>-as-written``."""
+    params = {
+        lr: dict(PAPER_LOW_LEVEL) if lr in GOAL_LEARNERS else {"inverse": dict(PAPER_INVERSE)}
+        for lr in preset.learners
+    }
+    return preset.replace(name=f"{preset.name}-as-written", learner_params=params)
+
+
+_PAPER = Preset(name="paper", seeds=10, movements=5000, eval_every=250, demo_every=150)
+_QUICK = Preset(name="quick", seeds=4, movements=1250, eval_every=250, demo_every=150)
+#: ``<name>-as-written``: the same protocol with the paper's low level (:func:`as_written`).
 PRESETS: dict[str, Preset] = {
-    "paper": Preset(name="paper", seeds=10, movements=5000, eval_every=250, demo_every=150),
-    "quick": Preset(name="quick", seeds=4, movements=1250, eval_every=250, demo_every=150),
+    p.name: p for base in (_PAPER, _QUICK) for p in (base, as_written(base))
 }
 
 
@@ -766,6 +782,7 @@ __all__ = [
     "ALL_LEARNERS",
     "PRESETS",
     "Preset",
+    "as_written",
     "RunRecord",
     "RunSpec",
     "RunState",

@@ -13,6 +13,7 @@ import numpy as np
 
 from sgim.config import ConfigError, build_dataclass
 from sgim.learners.base import Demonstration, Learner, Proposal, Strategy
+from sgim.learners.goal_random import GoalRandom
 from sgim.learners.random import RandomBabbling, RandomParams
 from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
 from sgim.spaces import Box, FloatArray
@@ -20,6 +21,7 @@ from sgim.spaces import Box, FloatArray
 __all__ = [
     "LEARNERS",
     "Demonstration",
+    "GoalRandom",
     "Learner",
     "LearnerContext",
     "Proposal",
@@ -60,10 +62,25 @@ def _sagg_riac(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
     )
 
 
+def _goal_random(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
+    p = build_dataclass(SaggRiacParams, params, "learner_params")
+    return GoalRandom(
+        motor_space=ctx.motor_space,
+        task_space=ctx.task_space,
+        rest_outcome=ctx.rest_outcome,
+        rng=ctx.rng,
+        params=p,
+    )
+
+
 LearnerFactory = Callable[[LearnerContext, dict[str, Any]], Learner]
 
 #: learner name -> factory
-LEARNERS: dict[str, LearnerFactory] = {"random": _random, "sagg-riac": _sagg_riac}
+LEARNERS: dict[str, LearnerFactory] = {
+    "random": _random,
+    "goal-random": _goal_random,
+    "sagg-riac": _sagg_riac,
+}
 
 
 def make_learner(

@@ -137,9 +137,7 @@ class SaggRiac:
 
 
 #: ``learner_params`` of the reproduction "as written" (paper §5.2 read literally)
-PAPER_LOW_LEVEL: dict[str, Any] = {
-    "low_level": "paper",
-    "inverse": {"kind": "reliability", "distinct": False},
-}
+PAPER_INVERSE: dict[str, Any] = {"kind": "reliability", "distinct": False}
+PAPER_LOW_LEVEL: dict[str, Any] = {"low_level": "paper", "inverse": PAPER_INVERSE}
 
-__all__ = ["PAPER_LOW_LEVEL", "GoalMode", "SaggRiac", "SaggRiacParams"]
+__all__ = ["PAPER_INVERSE", "PAPER_LOW_LEVEL", "GoalMode", "SaggRiac", "SaggRiacParams"]

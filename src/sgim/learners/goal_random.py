@@ -1,0 +1,42 @@
+"""Goal babbling with random goals: SAGG-RIAC without its interest model (the ablation).
+
+Each movement a goal uniform in the task space ``Y`` (``GoalMode.RANDOM``), then the same low
+level as SAGG-RIAC (``sgim.lowlevel``). Comparing it with SAGG-RIAC shows what the choice of
+goals by competence progress (paper §2.4) adds; comparing it with random motor babbling shows
+what goal-directed exploration adds.
+"""
+
+from __future__ import annotations
+
+from sgim.envs.base import Outcomes
+from sgim.interest import GoalMode
+from sgim.learners.base import Proposal, attempt_competences, codes, remember
+from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
+from sgim.spaces import FloatArray
+
+__all__ = ["GoalRandom", "GoalRandomParams"]
+
+#: the same parameters as SAGG-RIAC's (its ``interest`` table is unused)
+GoalRandomParams = SaggRiacParams
+
+
+class GoalRandom(SaggRiac):
+    """Random goals, SAGG-RIAC's low level; the interest model stays empty."""
+
+    name = "goal-random"
+
+    def ask(self, n_max: int = 1) -> Proposal:
+        goal = self.task_space.sample(self.rng)
+        action, strategy = self.reach(goal)
+        return Proposal(
+            actions=action[None, :],
+            goals=goal[None, :],
+            strategy=codes(strategy, 1),
+            goal_mode=codes(GoalMode.RANDOM, 1),
+        )
+
+    def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray:
+        remember(self.memory, proposal.actions, outcomes)
+        return attempt_competences(
+            proposal.goals, outcomes.outcomes, self.rest_outcome, self.params.eps_sim
+        )
