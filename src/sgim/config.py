@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
 import tomllib
 import types
 import typing
@@ -15,6 +16,9 @@ from pathlib import Path
 from typing import Any, TypeVar, get_type_hints
 
 T = TypeVar("T")
+
+#: integers must fit in int64 (numpy's default integer; seeds, counts and indices)
+INT_LIMIT = 2**63 - 1
 
 
 class ConfigError(ValueError):
@@ -25,7 +29,7 @@ def parse_value(text: str) -> Any:
     """A ``--set`` value: JSON if it parses (numbers, true/false, lists), else the raw string."""
     try:
         return json.loads(text)
-    except json.JSONDecodeError:
+    except ValueError:  # JSONDecodeError, or an integer of more than 4300 digits
         return text
 
 
@@ -70,8 +74,29 @@ def load_toml(path: str | Path) -> dict[str, Any]:
             return tomllib.load(fh)
     except FileNotFoundError:
         raise ConfigError(f"config: file not found: {p}") from None
-    except tomllib.TOMLDecodeError as exc:
+    except IsADirectoryError:
+        raise ConfigError(f"config: {p} is a directory, not a TOML file") from None
+    except OSError as exc:
+        raise ConfigError(f"config: cannot read {p} ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"config: {p} is not a text (UTF-8 TOML) file") from None
+    except (tomllib.TOMLDecodeError, ValueError) as exc:
         raise ConfigError(f"config: malformed TOML in {p}: {exc}") from None
+
+
+def check_finite(value: Any, name: str) -> None:
+    """Raise ``ConfigError`` naming the first NaN/inf number or out-of-range integer in a
+    (nested) value of dicts and lists."""
+    if isinstance(value, dict):
+        for k, v in value.items():
+            check_finite(v, f"{name}.{k}")
+    elif isinstance(value, list | tuple):
+        for i, v in enumerate(value):
+            check_finite(v, f"{name}[{i}]")
+    elif isinstance(value, float) and not math.isfinite(value):
+        raise ConfigError(f"{name}: must be a finite number, got {value!r}")
+    elif isinstance(value, int) and not isinstance(value, bool) and abs(value) > INT_LIMIT:
+        raise ConfigError(f"{name}: integer out of range (|x| <= 2**63 - 1), got {_short(value)}")
 
 
 def build_dataclass(cls: type[T], params: dict[str, Any], prefix: str = "") -> T:
@@ -115,42 +140,54 @@ def _coerce(tp: Any, value: Any, name: str) -> Any:
                 return _coerce(arg, value, name)
             except ConfigError as exc:
                 errors.append(str(exc))
-        raise ConfigError(errors[0] if errors else f"{name}: invalid value {value!r}")
+        raise ConfigError(errors[0] if errors else f"{name}: invalid value {_short(value)}")
     if origin is typing.Literal:
         if value not in typing.get_args(tp):
             choices = ", ".join(repr(a) for a in typing.get_args(tp))
-            raise ConfigError(f"{name}: invalid value {value!r} (choose one of {choices})")
+            raise ConfigError(f"{name}: invalid value {_short(value)} (choose one of {choices})")
         return value
     if origin is tuple:
         if not isinstance(value, list | tuple):
-            raise ConfigError(f"{name}: expected a list, got {value!r}")
+            raise ConfigError(f"{name}: expected a list, got {_short(value)}")
         args = typing.get_args(tp)
         if len(args) == 2 and args[1] is Ellipsis:
             return tuple(_coerce(args[0], v, name) for v in value)
         if len(args) != len(value):
-            raise ConfigError(f"{name}: expected {len(args)} values, got {value!r}")
+            raise ConfigError(f"{name}: expected {len(args)} values, got {_short(value)}")
         return tuple(_coerce(a, v, name) for a, v in zip(args, value, strict=True))
     if origin is dict or tp is dict:
         if not isinstance(value, dict):
-            raise ConfigError(f"{name}: expected a table, got {value!r}")
+            raise ConfigError(f"{name}: expected a table, got {_short(value)}")
         return value
     if tp is bool:
         if not isinstance(value, bool):
-            raise ConfigError(f"{name}: expected true or false, got {value!r}")
+            raise ConfigError(f"{name}: expected true or false, got {_short(value)}")
         return value
     if tp is int:
         if isinstance(value, bool) or not isinstance(value, int):
-            raise ConfigError(f"{name}: expected an integer, got {value!r}")
+            raise ConfigError(f"{name}: expected an integer, got {_short(value)}")
+        check_finite(value, name)
         return value
     if tp is float:
         if isinstance(value, bool) or not isinstance(value, int | float):
-            raise ConfigError(f"{name}: expected a number, got {value!r}")
-        return float(value)
+            raise ConfigError(f"{name}: expected a number, got {_short(value)}")
+        try:
+            number = float(value)
+        except OverflowError:
+            raise ConfigError(f"{name}: number out of range, got {_short(value)}") from None
+        check_finite(number, name)
+        return number
     if tp is str:
         if not isinstance(value, str):
-            raise ConfigError(f"{name}: expected a string, got {value!r}")
+            raise ConfigError(f"{name}: expected a string, got {_short(value)}")
         return value
     return value
+
+
+def _short(value: Any, limit: int = 80) -> str:
+    """``repr(value)``, cut to ``limit`` characters (a 400-digit integer stays readable)."""
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[: limit - 3]}..."
 
 
 def dataclass_to_dict(obj: Any) -> Any:

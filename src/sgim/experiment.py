@@ -8,7 +8,13 @@ The run directory holds
   status, plus the demonstrations received (written at the end);
 - ``checkpoint.npz``: the whole state after the last evaluation; ``run(..., resume=True)``
   continues from it and ends byte-identical to an uninterrupted run;
-- ``result.json``: written last; its presence marks the run complete.
+- ``result.json``: written last; its presence (with a readable ``trace.npz`` of the right
+  length) marks the run complete.
+
+One process at a time works in a run directory: ``run`` holds an exclusive lock on
+``.run.lock`` inside it (``sgim.io.hold_lock``). ``config.json``, the checkpoint and
+``result.json`` record the run's *inputs* (the resolved configuration, the SHA-256 of every file
+it names, the sgim version); a resume whose inputs differ is refused, naming the input.
 
 Randomness: ``SeedSequence(seed).spawn(4)`` gives the learner's, the environment's, the
 evaluation's and the teacher's generators, so evaluating never changes the run.
@@ -17,10 +23,10 @@ evaluation's and the teacher's generators, so evaluating never changes the run.
 from __future__ import annotations
 
 import csv
+import dataclasses
 import io
 import json
 import time
-import zipfile
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -29,10 +35,24 @@ from typing import Any, Literal
 import numpy as np
 from threadpoolctl import threadpool_limits
 
-from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
+from sgim import __version__
+from sgim.config import ConfigError, build_dataclass, check_finite, dataclass_to_dict
 from sgim.envs import Environment, Status, make_env
 from sgim.evaluation import EVALUATION_COLUMNS, Evaluation, evaluate
-from sgim.io import atomic_savez, atomic_write_json, atomic_write_text, load_state, save_state
+from sgim.io import (
+    LockHeld,
+    atomic_savez,
+    atomic_write_json,
+    atomic_write_text,
+    file_sha256,
+    hold_lock,
+    json_value,
+    load_state,
+    npz_shapes,
+    remove_temporaries,
+    save_state,
+    writable_dir_problem,
+)
 from sgim.learners import LearnerContext, make_learner
 from sgim.learners.base import Learner, Proposal, rng_state, set_rng_state
 from sgim.provenance import git_revision, versions
@@ -44,6 +64,11 @@ EVALUATION_FILE = "evaluation.csv"
 TRACE_FILE = "trace.npz"
 CHECKPOINT_FILE = "checkpoint.npz"
 RESULT_FILE = "result.json"
+RUN_LOCK_FILE = ".run.lock"
+
+#: largest coordinate of a task space or benchmark goal: squared distances between such points
+#: stay far from float overflow (1e308), so nearest-neighbour search and errors stay finite
+MAX_COORDINATE = 1e100
 
 #: default side multipliers of the task space around the outcome box (SPEC §8)
 TASK_SPACE_SCALES = {"small": 1.0, "large": 20.0}
@@ -80,8 +105,12 @@ class RunConfig:
             raise ConfigError(f"seed: must be >= 0, got {self.seed}")
         if self.batch < 1:
             raise ConfigError(f"batch: must be >= 1, got {self.batch}")
-        if self.task_space_scale is not None and not self.task_space_scale > 0:
-            raise ConfigError(f"task_space_scale: must be > 0, got {self.task_space_scale}")
+        if self.task_space_scale is not None and not 0 < self.task_space_scale < np.inf:
+            raise ConfigError(
+                f"task_space_scale: must be a finite number > 0, got {self.task_space_scale}"
+            )
+        for name in ("env_params", "learner_params", "teacher"):
+            check_finite(getattr(self, name), name)
 
     @property
     def scale(self) -> float:
@@ -117,18 +146,26 @@ def build(config: RunConfig) -> Setup:
     except ValueError as exc:
         raise ConfigError(str(exc)) from None
     task_space = env.outcome_space.scaled(config.scale)
+    _check_coordinates(
+        "task_space_scale",
+        task_space.low,
+        task_space.high,
+        what=f"{config.scale:g} gives a task space that",
+    )
     if config.benchmark is not None:
-        try:
-            benchmark = BenchmarkSet.load(config.benchmark)
-        except FileNotFoundError:
-            raise ConfigError(f"benchmark: file not found: {config.benchmark}") from None
-        except (ValueError, json.JSONDecodeError) as exc:
-            raise ConfigError(f"benchmark: {config.benchmark}: {exc}") from None
+        benchmark = _load_benchmark(config.benchmark)
         if benchmark.goals.shape[1] != env.outcome_space.dim:
             raise ConfigError(
                 f"benchmark: goals have {benchmark.goals.shape[1]} dimensions, "
                 f"the environment's outcomes {env.outcome_space.dim}"
             )
+        _check_coordinates(
+            "benchmark",
+            benchmark.goals,
+            benchmark.grid.box.low,
+            benchmark.grid.box.high,
+            what=str(config.benchmark),
+        )
     else:
         benchmark = default_benchmark(env)
     learner_ss, env_ss, eval_ss, teacher_ss = np.random.SeedSequence(config.seed).spawn(4)
@@ -150,6 +187,31 @@ def build(config: RunConfig) -> Setup:
         env_rng=np.random.default_rng(env_ss),
         eval_rng=np.random.default_rng(eval_ss),
     )
+
+
+def _load_benchmark(path: str) -> BenchmarkSet:
+    try:
+        return BenchmarkSet.load(path)
+    except FileNotFoundError:
+        raise ConfigError(f"benchmark: file not found: {path}") from None
+    except IsADirectoryError:
+        raise ConfigError(f"benchmark: {path} is a directory, not a benchmark-set file") from None
+    except OSError as exc:
+        raise ConfigError(f"benchmark: cannot read {path} ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"benchmark: {path} is not a text (UTF-8 JSON) file") from None
+    except (ValueError, RecursionError) as exc:  # JSONDecodeError is a ValueError
+        raise ConfigError(f"benchmark: {path}: {exc}") from None
+
+
+def _check_coordinates(name: str, *arrays: Any, what: str = "") -> None:
+    """Refuse coordinates beyond ``MAX_COORDINATE`` (their squared distances would overflow)."""
+    worst = max(float(np.max(np.abs(a))) if np.size(a) else 0.0 for a in arrays)
+    if not worst <= MAX_COORDINATE:
+        raise ConfigError(
+            f"{name}: {what} has coordinates up to {worst:.3g}; at most {MAX_COORDINATE:g} is "
+            "supported (squared distances would overflow)"
+        )
 
 
 def _make_teacher(config: RunConfig, env: Environment, rng: np.random.Generator) -> Any:
@@ -242,35 +304,175 @@ def run(
     resume: bool = False,
     progress: ProgressCallback | None = None,
 ) -> dict[str, Any]:
-    """Run ``config`` into directory ``out``; returns the content of ``result.json``."""
+    """Run ``config`` into directory ``out``; returns the content of ``result.json``.
+
+    Everything is validated before the directory is created; the directory is locked for the
+    whole run (a second process gets ``ConfigError`` naming the lock).
+    """
     out_dir = Path(out)
+    problem = writable_dir_problem(out_dir)
+    if problem is not None:
+        raise ConfigError(f"out: {problem}")
     setup = build(config)  # validates everything before any file is written
-    prior = _existing_config(out_dir)
-    if prior is not None:
+    inputs = run_inputs(setup)
+    created = _make_dir(out_dir)
+    try:
+        with hold_lock(out_dir / RUN_LOCK_FILE, "another sgim run"):
+            return _locked_run(setup, inputs, out_dir, resume, progress)
+    except LockHeld as exc:
+        raise ConfigError(
+            f"out: {exc}; wait for it to finish, or choose another directory"
+        ) from None
+    except PermissionError as exc:
+        raise ConfigError(f"out: cannot write in {out_dir} ({exc.strerror or exc})") from None
+    except ConfigError:
+        if created:
+            _remove_if_empty(out_dir)
+        raise
+
+
+def _make_dir(out_dir: Path) -> bool:
+    """Create ``out_dir`` (and its parents); True if this call created it."""
+    try:
+        out_dir.parent.mkdir(parents=True, exist_ok=True)
+        out_dir.mkdir()
+    except FileExistsError:
+        if not out_dir.is_dir():
+            raise ConfigError(f"out: {out_dir} is a file, not a directory") from None
+        return False
+    except OSError as exc:
+        raise ConfigError(f"out: cannot create {out_dir} ({exc.strerror or exc})") from None
+    return True
+
+
+def _remove_if_empty(path: Path) -> None:
+    try:
+        path.rmdir()
+    except OSError:
+        pass
+
+
+def _locked_run(
+    setup: Setup,
+    inputs: dict[str, Any],
+    out_dir: Path,
+    resume: bool,
+    progress: ProgressCallback | None,
+) -> dict[str, Any]:
+    config = setup.config
+    remove_temporaries(out_dir)  # left by a killed writer; nobody else writes here now
+    record = _existing_record(out_dir)
+    if record is None:
+        foreign = [p.name for p in out_dir.iterdir() if p.name != RUN_LOCK_FILE]
+        if foreign:
+            raise ConfigError(
+                f"out: {out_dir} exists and is not an sgim run directory (it holds {foreign[0]})"
+            )
+        atomic_write_json(out_dir / CONFIG_FILE, _config_record(config, inputs))
+    else:
         if not resume:
             raise ConfigError(
                 f"out: {out_dir} already holds a run; pass --resume to continue it "
                 "or choose another directory"
             )
-        _check_same(prior, config)
-        done = out_dir / RESULT_FILE
-        if done.is_file():
-            result: dict[str, Any] = json.loads(done.read_text())
-            return result
-    elif out_dir.exists() and not out_dir.is_dir():
-        raise ConfigError(f"out: {out_dir} is a file, not a directory")
-    elif out_dir.exists() and any(out_dir.iterdir()):
-        raise ConfigError(f"out: {out_dir} exists and is not an sgim run directory")
-    out_dir.mkdir(parents=True, exist_ok=True)
-    if prior is None:
-        atomic_write_json(out_dir / CONFIG_FILE, _config_record(config))
+        prior = _record_config(out_dir, record)
+        if "inputs" in record:
+            check_inputs(record["inputs"], inputs, f"the run in {out_dir}")
+        else:  # written by an sgim without input records
+            _check_same(prior, config)
+        if (out_dir / RESULT_FILE).is_file():
+            if complete_run_problem(out_dir) is None:
+                result: dict[str, Any] = json.loads((out_dir / RESULT_FILE).read_text())
+                if "inputs" in result:
+                    check_inputs(result["inputs"], inputs, f"{out_dir / RESULT_FILE}")
+                return result
+            # damaged after completion: run it again from the start (same seed, same files)
+            for name in (RESULT_FILE, TRACE_FILE, EVALUATION_FILE, CHECKPOINT_FILE):
+                (out_dir / name).unlink(missing_ok=True)
     # one BLAS thread: the memory's scans are bandwidth-bound, and extra threads only contend
     # (tens of times slower on a loaded 2-core machine, docs/inverse_model.md)
     with threadpool_limits(limits=1, user_api="blas"):
-        return _loop(setup, out_dir, progress)
+        return _loop(setup, inputs, out_dir, progress)
 
 
-def _loop(setup: Setup, out_dir: Path, progress: ProgressCallback | None) -> dict[str, Any]:
+def run_inputs(setup: Setup) -> dict[str, Any]:
+    """What a run's results depend on: the resolved configuration (every parameter, defaults
+    filled in, so equivalent configurations compare equal), the SHA-256 of each file it names,
+    and the sgim version."""
+    config = setup.config
+    d = config.to_dict()
+    d["task_space_scale"] = config.scale
+    params = getattr(setup.learner, "params", None)
+    if dataclasses.is_dataclass(params) and not isinstance(params, type):
+        d["learner_params"] = dataclass_to_dict(params)
+    env = setup.env
+    if dataclasses.is_dataclass(env) and not isinstance(env, type):
+        fields = [
+            f.name
+            for f in dataclasses.fields(env)
+            if f.init and f.name != "name" and not f.name.startswith("_")
+        ]
+        try:
+            d["env_params"] = json_value({k: getattr(env, k) for k in fields})
+        except TypeError:
+            pass  # not JSON-able: compare the parameters as given
+    from sgim.teachers import TEACHING_LEARNERS, TeacherParams
+
+    if config.learner in TEACHING_LEARNERS:
+        d["teacher"] = dataclass_to_dict(build_dataclass(TeacherParams, config.teacher, "teacher"))
+    files = {}
+    for name, path in (
+        ("benchmark", config.benchmark),
+        ("teacher.teaching_set", config.teacher.get("teaching_set")),
+        ("teacher.file", config.teacher.get("file")),
+    ):
+        if isinstance(path, str):
+            try:
+                files[name] = {"path": path, "sha256": file_sha256(path)}
+            except OSError as exc:
+                raise ConfigError(f"{name}: cannot read {path} ({exc.strerror or exc})") from None
+    return {"config": json_value(d), "files": files, "sgim": __version__}
+
+
+def check_inputs(stored: Any, current: dict[str, Any], where: str) -> None:
+    """Refuse to continue a run whose recorded inputs differ from ``current``, naming the input."""
+    if not isinstance(stored, dict):
+        raise ConfigError(f"out: {where} has no valid record of its inputs")
+    diff = _first_diff(stored.get("config"), current["config"], "")
+    if diff is not None:
+        key, old, new = diff
+        raise ConfigError(
+            f"{key}: the run being resumed has {old!r}, the command asks for {new!r} ({where})"
+        )
+    old_files, new_files = stored.get("files") or {}, current["files"]
+    for name in sorted(set(old_files) | set(new_files)):
+        old_f, new_f = old_files.get(name) or {}, new_files.get(name) or {}
+        if old_f.get("sha256") != new_f.get("sha256"):
+            raise ConfigError(
+                f"{name}: the contents of {new_f.get('path', old_f.get('path'))} changed since "
+                f"the run started (sha256 {str(old_f.get('sha256'))[:12]} then, "
+                f"{str(new_f.get('sha256'))[:12]} now); restore the file or start a new run"
+            )
+    if stored.get("sgim") != current["sgim"]:
+        raise ConfigError(
+            f"sgim: the run being resumed was made by sgim {stored.get('sgim')}, this is "
+            f"{current['sgim']}; finish it with that version or start a new run"
+        )
+
+
+def _first_diff(a: Any, b: Any, prefix: str) -> tuple[str, Any, Any] | None:
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            diff = _first_diff(a.get(k), b.get(k), f"{prefix}.{k}" if prefix else k)
+            if diff is not None:
+                return diff
+        return None
+    return None if a == b else (prefix or "config", a, b)
+
+
+def _loop(
+    setup: Setup, inputs: dict[str, Any], out_dir: Path, progress: ProgressCallback | None
+) -> dict[str, Any]:
     config, env, learner = setup.config, setup.env, setup.learner
     trace = Trace(env.motor_space.dim, env.outcome_space.dim)
     evaluations: list[Evaluation] = []
@@ -280,11 +482,19 @@ def _loop(setup: Setup, out_dir: Path, progress: ProgressCallback | None) -> dic
     if checkpoint.is_file():
         try:
             snapshot = load_state(checkpoint)
-        except (OSError, ValueError, KeyError, zipfile.BadZipFile) as exc:
+        except ValueError as exc:
             raise ConfigError(
                 f"checkpoint: {checkpoint} is unreadable ({exc}); delete it to restart the run"
             ) from None
-        movement = _restore(snapshot, setup, trace, evaluations, timing)
+        if "inputs" in snapshot:
+            check_inputs(snapshot["inputs"], inputs, str(checkpoint))
+        try:
+            movement = _restore(snapshot, setup, trace, evaluations, timing)
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ConfigError(
+                f"checkpoint: {checkpoint} does not fit this run ({type(exc).__name__}: {exc}); "
+                "delete it to restart the run"
+            ) from None
     started = time.perf_counter()
 
     def evaluate_now() -> None:
@@ -295,7 +505,8 @@ def _loop(setup: Setup, out_dir: Path, progress: ProgressCallback | None) -> dic
         t0 = time.perf_counter()
         atomic_write_text(out_dir / EVALUATION_FILE, _csv(evaluations))
         if movement < config.movements:
-            save_state(checkpoint, _snapshot(movement, setup, trace, evaluations, timing))
+            state = _snapshot(movement, setup, trace, evaluations, timing)
+            save_state(checkpoint, {**state, "inputs": inputs})
         timing.io += time.perf_counter() - t0
         if progress is not None:
             progress(movement, config.movements, ev)
@@ -330,6 +541,7 @@ def _loop(setup: Setup, out_dir: Path, progress: ProgressCallback | None) -> dic
         "movements": config.movements,
         "final": final.row(),
         "timing_s": vars(timing) | {"wall_this_session": wall},
+        "inputs": inputs,
     }
     atomic_write_json(out_dir / RESULT_FILE, result_record)
     checkpoint.unlink(missing_ok=True)
@@ -378,18 +590,65 @@ def _csv(evaluations: list[Evaluation]) -> str:
     return buf.getvalue()
 
 
-def _config_record(config: RunConfig) -> dict[str, Any]:
-    return {"config": config.to_dict(), "versions": versions(), "git_revision": git_revision()}
+def _config_record(config: RunConfig, inputs: dict[str, Any]) -> dict[str, Any]:
+    return {
+        "config": config.to_dict(),
+        "inputs": inputs,
+        "versions": versions(),
+        "git_revision": git_revision(),
+    }
 
 
-def _existing_config(out_dir: Path) -> RunConfig | None:
+def _existing_record(out_dir: Path) -> dict[str, Any] | None:
+    """The parsed ``config.json`` of ``out_dir`` (None if absent); ``ConfigError`` if damaged."""
     path = out_dir / CONFIG_FILE
-    if not path.is_file():
+    if not path.exists():
         return None
     try:
-        return RunConfig.from_dict(json.loads(path.read_text())["config"])
-    except (json.JSONDecodeError, UnicodeDecodeError, OSError, KeyError, ConfigError) as exc:
+        record = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
         raise ConfigError(f"out: {path} is not a valid sgim run config ({exc})") from None
+    if not isinstance(record, dict) or not isinstance(record.get("config"), dict):
+        raise ConfigError(f"out: {path} is not a valid sgim run config (no 'config' table)")
+    return record
+
+
+def _record_config(out_dir: Path, record: dict[str, Any]) -> RunConfig:
+    try:
+        return RunConfig.from_dict(record["config"])
+    except ConfigError as exc:
+        raise ConfigError(
+            f"out: {out_dir / CONFIG_FILE} is not a valid sgim run config ({exc})"
+        ) from None
+
+
+def complete_run_problem(out_dir: str | Path) -> str | None:
+    """Why the run in ``out_dir`` is not complete and intact, or None if it is.
+
+    Complete: ``result.json`` parses and names the movement count, and ``trace.npz`` is a
+    readable npz whose per-movement arrays have that many rows (headers only; cheap).
+    """
+    d = Path(out_dir)
+    try:
+        result = json.loads((d / RESULT_FILE).read_text())
+        movements = int(result["movements"])
+    except FileNotFoundError:
+        return f"no {RESULT_FILE}"
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, RecursionError) as exc:
+        return f"{RESULT_FILE} is damaged ({type(exc).__name__}: {exc})"
+    if not (d / TRACE_FILE).is_file():
+        return f"{TRACE_FILE} is missing"
+    try:
+        shapes = npz_shapes(d / TRACE_FILE)
+    except ValueError as exc:
+        return str(exc)
+    for key in ("actions", "outcomes", "goals", "competence", "strategy", "status"):
+        if key not in shapes:
+            return f"{d / TRACE_FILE} is damaged (no {key!r} array)"
+        if not shapes[key] or shapes[key][0] != movements:
+            shape = shapes[key]
+            return f"{d / TRACE_FILE} is damaged ({key!r} has shape {shape}, not {movements} rows)"
+    return None
 
 
 def _check_same(prior: RunConfig, config: RunConfig) -> None:
@@ -401,17 +660,49 @@ def _check_same(prior: RunConfig, config: RunConfig) -> None:
 
 
 def load_run(out: str | Path) -> dict[str, Any]:
-    """Config, evaluations and (if complete) result of a run directory."""
+    """Config, evaluations and (if complete) result of a run directory.
+
+    ``complete`` is None for an intact complete run, else why it is not (``complete_run_problem``).
+    A damaged ``config.json``, ``evaluation.csv`` or ``result.json`` raises ``ValueError`` naming
+    the file.
+    """
     out_dir = Path(out)
-    record = json.loads((out_dir / CONFIG_FILE).read_text())
+    record = _existing_record(out_dir)
+    if record is None:
+        raise ValueError(f"{out_dir} is not an sgim run directory (no {CONFIG_FILE})")
     rows: list[dict[str, Any]] = []
     ev_path = out_dir / EVALUATION_FILE
     if ev_path.is_file():
-        with ev_path.open() as fh:
-            rows = [{k: float(v) for k, v in r.items()} for r in csv.DictReader(fh)]
+        rows = _read_evaluations(ev_path)
     result_path = out_dir / RESULT_FILE
-    result = json.loads(result_path.read_text()) if result_path.is_file() else None
-    return {"record": record, "evaluations": rows, "result": result}
+    result = None
+    if result_path.is_file():
+        try:
+            result = json.loads(result_path.read_text())
+        except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+            raise ValueError(f"{result_path} is damaged ({exc})") from None
+        if not isinstance(result, dict):
+            raise ValueError(f"{result_path} is damaged (not a JSON object)")
+    problem = complete_run_problem(out_dir) if result is not None else "no result.json"
+    return {"record": record, "evaluations": rows, "result": result, "problem": problem}
+
+
+def _read_evaluations(path: Path) -> list[dict[str, float]]:
+    try:
+        with path.open(newline="", encoding="utf-8") as fh:
+            reader = csv.DictReader(fh)
+            header = reader.fieldnames or []
+            missing = [c for c in EVALUATION_COLUMNS if c not in header]
+            if missing or len(set(header)) != len(header):
+                raise ValueError(f"header {header} (expected {list(EVALUATION_COLUMNS)})")
+            rows = []
+            for r in reader:
+                if None in r or any(v is None for v in r.values()):
+                    raise ValueError(f"line {reader.line_num} has the wrong number of fields")
+                rows.append({k: float(v) for k, v in r.items()})
+            return rows
+    except (OSError, UnicodeDecodeError, ValueError, csv.Error) as exc:
+        raise ValueError(f"{path} is damaged ({exc})") from None
 
 
 __all__ = ["RunConfig", "build", "load_run", "replace", "run"]
