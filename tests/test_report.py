@@ -234,8 +234,12 @@ def sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
         movements=200,
         eval_every=100,
         demo_every=50,
-        learner_params={"demos-only": {"no_such_param": 1}},
-    )  # 4 failing runs
+    )
+    for k in range(2):  # 4 failing runs: their directories hold something else
+        for space in ("small", "large"):
+            junk = out / "runs" / f"demos-only-{space}" / f"seed-{k}"
+            junk.mkdir(parents=True)
+            (junk / "no_such_param.txt").write_text("not a run")
     with ThreadPoolExecutor(2) as pool:
         result = run_sweep(preset, out, pool)
     assert result.count("done") == 12 and result.count("failed") == 4

@@ -190,10 +190,11 @@ def test_a_live_lock_refuses_a_dead_one_is_taken(tmp_path: Path) -> None:
     small = TINY.replace(learners=["random"], task_spaces=["small"], movements=100)
     import socket
 
+    from sgim.io import hold_lock
+
     lock = tmp_path / LOCK_FILE
-    lock.write_text(json.dumps({"host": socket.gethostname(), "pid": os.getpid()}))
     with ThreadPoolExecutor(1) as pool:
-        with pytest.raises(ConfigError, match="in use by another sweep"):
+        with hold_lock(lock, "a test"), pytest.raises(ConfigError, match="in use by another"):
             run_sweep(small, tmp_path, pool)
         dead = subprocess.Popen([sys.executable, "-c", "pass"])
         dead.wait()
@@ -214,18 +215,21 @@ def test_run_one_never_raises(tmp_path: Path) -> None:
 
 
 def test_a_failing_condition_is_isolated_and_reported(tmp_path: Path) -> None:
-    bad = TINY.replace(
-        learners=["random", "sagg-riac"],
-        movements=200,
-        learner_params={"sagg-riac": {"no_such_param": 1}},
-    )
+    wrong = TINY.replace(learners=["random", "sagg-riac"], movements=200)
+    with pytest.raises(ConfigError, match="no_such_param.*condition sagg-riac-small"):
+        run_sweep(wrong.replace(learner_params={"sagg-riac": {"no_such_param": 1}}), tmp_path)
+    assert not any(tmp_path.iterdir())  # refused before anything was written
+    bad = wrong
+    for cond in ("sagg-riac-small", "sagg-riac-large"):  # fails inside run(), in the worker
+        (tmp_path / "runs" / cond / "seed-0").mkdir(parents=True)
+        (tmp_path / "runs" / cond / "seed-0" / "notes.txt").write_text("not a run")
     with ThreadPoolExecutor(2) as pool:
         result = run_sweep(bad, tmp_path, pool)
     assert result.count("done") == 2 and result.count("failed") == 2 and not result.ok
     record = json.loads((tmp_path / SWEEP_FILE).read_text())
     for key in ("sagg-riac-small/seed-0", "sagg-riac-large/seed-0"):
         assert record["runs"][key]["status"] == "failed"
-        assert "no_such_param" in record["runs"][key]["error"]
+        assert "not an sgim run directory" in record["runs"][key]["error"]
     assert record["runs"]["random-small/seed-0"]["status"] == "done"
     assert record["sessions"][0]["counts"] == {"done": 2, "skipped": 0, "failed": 2}
     assert [r.condition for r in load_runs(tmp_path)] == ["random-large", "random-small"]
@@ -398,9 +402,13 @@ def test_cli_exit_codes(tmp_path: Path) -> None:
         "1",
         "--quiet",
         "--no-report",
-        "--set",
-        "learner_params.sagg-riac.bogus=1",
     ]
+    res = runner.invoke(_app(), [*args, "--set", "learner_params.sagg-riac.bogus=1"])  # type: ignore[arg-type]
+    assert isinstance(res.exception, ConfigError) and "bogus" in str(res.exception)
+    assert not (tmp_path / "f").exists()  # checked before anything is written
+    junk = tmp_path / "f" / "runs" / "sagg-riac-small" / "seed-0"
+    junk.mkdir(parents=True)
+    (junk / "notes.txt").write_text("not a run")
     res = runner.invoke(_app(), args)  # type: ignore[arg-type]
     assert res.exit_code == 1
-    assert "1 runs failed" in res.output and "bogus" in res.output
+    assert "1 runs failed" in res.output and "not an sgim run directory" in res.output

@@ -1,19 +1,24 @@
 """The ``sgim`` command line (typer).
 
 Errors in what the user asked for print one line naming the field and value and exit with
-code 2; set ``SGIM_DEBUG=1`` to see tracebacks of unexpected errors.
+code 2; set ``SGIM_DEBUG=1`` to see tracebacks of unexpected errors. Every user-given text is
+escaped (``rich.markup.escape``) before Rich prints it. SIGTERM stops a command like Ctrl-C
+(checkpoint kept, locks released, pool workers ended) and exits with code 143.
 """
 
 from __future__ import annotations
 
 import json
 import os
+import signal
 import sys
 from pathlib import Path
+from types import FrameType
 from typing import Annotated, Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
@@ -83,23 +88,31 @@ def run_command(
         result = run(cfg, out, resume=resume)
     else:
         bar = _progress()
-        task = bar.add_task(f"{cfg.learner} on {cfg.env}", total=cfg.movements)
+        name = escape(f"{cfg.learner} on {cfg.env}")
+        task = bar.add_task(name, total=cfg.movements)
+
+        shown: list[bool] = []
 
         def on_progress(done: int, total: int, ev: Any) -> None:
-            bar.start()  # shown from the first movement on, i.e. once the config is valid
+            if not shown:  # shown from the first movement on, i.e. once the config is valid
+                bar.start()
+                shown.append(True)
             bar.update(task, completed=done)
             if ev is not None:
-                label = f"{cfg.learner} on {cfg.env}  error {ev.mean_error:.3f}"
+                label = f"{name}  error {ev.mean_error:.3f}"
                 bar.update(task, description=label)
 
         try:
             result = run(cfg, out, resume=resume, progress=on_progress)
         finally:
-            bar.stop()
+            if shown:
+                bar.stop()
     final = result["final"]
     console.print(
-        f"[bold]{out}[/]: {cfg.movements} movements, mean error {final['mean_error']:.4f}, "
-        f"coverage {final['coverage']:.2f}"
+        f"[bold]{escape(str(out))}[/]: {cfg.movements} movements, "
+        f"mean error {final['mean_error']:.4f}, coverage {final['coverage']:.2f}",
+        highlight=False,
+        soft_wrap=True,
     )
 
 
@@ -125,14 +138,19 @@ def show_command(
         fail(f"run_dir: {run_dir} is not an sgim run directory (no {CONFIG_FILE})")
     try:
         data = load_run(run_dir)
-    except (OSError, UnicodeDecodeError, ValueError, KeyError) as exc:
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, ConfigError) as exc:
         fail(f"run_dir: {run_dir} holds an unreadable run ({exc})")
     cfg = data["record"]["config"]
-    head = Table(title=f"run {run_dir}", show_header=False)
+    head = Table(title=escape(f"run {run_dir}"), show_header=False)
     for key in ("env", "learner", "movements", "eval_every", "seed", "task_space"):
-        head.add_row(key, str(cfg[key]))
-    status = "complete" if data["result"] is not None else "incomplete (resume with --resume)"
-    head.add_row("status", status)
+        head.add_row(key, escape(str(cfg.get(key, "?"))))
+    if data["problem"] is None:
+        status = "complete"
+    elif data["result"] is None:
+        status = "incomplete (resume with --resume)"
+    else:
+        status = f"damaged: {data['problem']} (repair with --resume: it runs again)"
+    head.add_row("status", escape(status))
     console.print(head)
     table = Table(title="evaluation")
     for col in ("movement", "mean_error", "median_error", "q1_error", "q3_error", "coverage"):
@@ -144,9 +162,13 @@ def show_command(
             f"{row['coverage']:.2f}",
         )
     console.print(table)
-    if data["result"] is not None:
-        t = data["result"]["timing_s"]
-        console.print("time (s): " + ", ".join(f"{k} {float(v):.2f}" for k, v in t.items()))
+    if data["problem"] is None:
+        t = data["result"].get("timing_s") or {}
+        try:
+            times = ", ".join(f"{escape(str(k))} {float(v):.2f}" for k, v in t.items())
+        except (TypeError, ValueError, AttributeError):
+            times = "unreadable"
+        console.print("time (s): " + times, highlight=False)
 
 
 @app.command("render")
@@ -166,6 +188,8 @@ def render_command(
 
     if env != "fishing":
         fail(f"env: only 'fishing' can be rendered, got {env!r}")
+    if seed < 0:
+        fail(f"seed: must be >= 0, got {seed}")
     if out.suffix.lower() not in (".gif", ".png"):
         fail(f"out: expected a .gif or .png file, got {str(out)!r}")
     try:
@@ -174,12 +198,12 @@ def render_command(
         fail(f"action_file: file not found: {action_file}")
     except (OSError, UnicodeDecodeError) as exc:
         fail(f"action_file: cannot read {action_file} ({exc})")
-    except json.JSONDecodeError as exc:
+    except (ValueError, RecursionError) as exc:  # JSONDecodeError is a ValueError
         fail(f"action_file: {action_file} is not valid JSON ({exc})")
     values = raw.get("action") if isinstance(raw, dict) else raw
     try:
         action = np.asarray(values, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         fail(f"action_file: expected a list of numbers, got {values!r}")
     from sgim.envs import make_env
     from sgim.envs.fishing.render import RenderError, render_cast
@@ -191,7 +215,7 @@ def render_command(
         fail(f"action_file: {exc}")
     except RenderError as exc:
         fail(str(exc))
-    console.print(f"wrote {path}")
+    console.print(f"wrote {escape(str(path))}", highlight=False, soft_wrap=True)
 
 
 def _mount_subcommands() -> None:
@@ -205,30 +229,65 @@ def _mount_subcommands() -> None:
 _mount_subcommands()
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the main thread is, so it unwinds like Ctrl-C."""
+
+
+def _on_sigterm(signum: int, frame: FrameType | None) -> None:
+    signal.signal(signal.SIGTERM, signal.SIG_IGN)  # one unwinding is enough
+    global _terminated
+    _terminated = True
+    raise Terminated
+
+
+_terminated = False
+
+
+def _interrupted_hint() -> str:
+    command = next((a for a in sys.argv[1:] if not a.startswith("-")), "")
+    if command == "run":
+        return "continue with the same command and --resume"
+    if command == "reproduce":
+        return "rerun the same command to continue (finished runs are kept)"
+    return "rerun the same command"
+
+
+def print_error(message: str) -> None:
+    """One line on stderr: ``error: message`` (``message`` is printed literally)."""
+    err_console.print(f"[red]error:[/] {escape(message)}", highlight=False, soft_wrap=True)
+
+
 def main() -> None:
     """Console entry point: user errors exit 2 with one line, never a traceback.
 
     Typer runs in standalone mode: its own usage errors print and exit with code 2 and Ctrl-C
-    exits with 130; sgim's ``ConfigError``/``UserError`` are caught here.
+    exits with 130 (SIGTERM: 143); sgim's ``ConfigError``/``UserError`` are caught here.
     """
+    signal.signal(signal.SIGTERM, _on_sigterm)
     try:
-        app()
+        app(standalone_mode=True)
     except (ConfigError, UserError) as exc:
-        err_console.print(f"[red]error:[/] {exc}", highlight=False, soft_wrap=True)
+        print_error(str(exc))
         sys.exit(2)
     except SystemExit as exc:
         if exc.code == 130:
-            err_console.print("interrupted; continue with the same command and --resume")
+            what = "terminated" if _terminated else "interrupted"
+            err_console.print(f"{what}; {_interrupted_hint()}", highlight=False)
+            if _terminated:
+                sys.exit(143)
         raise
     except KeyboardInterrupt:
-        err_console.print("interrupted; continue with the same command and --resume")
-        sys.exit(130)
+        what = "terminated" if _terminated else "interrupted"
+        err_console.print(f"{what}; {_interrupted_hint()}", highlight=False)
+        sys.exit(143 if _terminated else 130)
     except Exception as exc:  # noqa: BLE001 - last line of defence for users
         if os.environ.get("SGIM_DEBUG"):
             raise
         err_console.print(
-            f"[red]internal error:[/] {type(exc).__name__}: {exc} (set SGIM_DEBUG=1 for details)",
+            f"[red]internal error:[/] {escape(f'{type(exc).__name__}: {exc}')} "
+            "(set SGIM_DEBUG=1 for details)",
             highlight=False,
+            soft_wrap=True,
         )
         sys.exit(1)
 

@@ -15,6 +15,7 @@ from typing import Annotated, Any
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.progress import (
     BarColumn,
     MofNCompleteColumn,
@@ -70,8 +71,14 @@ def reproduce_command(
         int | None, typer.Option(help="Worker processes (default: CPU count).")
     ] = None,
     scheduler: Annotated[
-        str | None, typer.Option(help="Dask scheduler address, e.g. tcp://host:8786.")
+        str | None,
+        typer.Option(help="Dask scheduler address, e.g. tcp://host:8786 or tls://host:8786."),
     ] = None,
+    tls_ca_file: Annotated[
+        Path | None, typer.Option(help="TLS: CA certificate of the cluster (with tls://).")
+    ] = None,
+    tls_cert: Annotated[Path | None, typer.Option(help="TLS: this client's certificate.")] = None,
+    tls_key: Annotated[Path | None, typer.Option(help="TLS: this client's private key.")] = None,
     local_cluster: Annotated[
         bool, typer.Option("--local-cluster", help="Run on a dask LocalCluster of --workers.")
     ] = False,
@@ -102,7 +109,8 @@ def reproduce_command(
     quiet: Annotated[bool, typer.Option(help="No progress display.")] = False,
 ) -> None:
     """Run {random, SAGG-RIAC, SGIM-D, demos-only} x {small, large} x seeds, then the report."""
-    from sgim.sweep import dask_executor, run_sweep
+    from sgim.io import writable_dir_problem
+    from sgim.sweep import check_scheduler_address, dask_executor, run_sweep, tls_security
 
     p = resolve_preset(
         preset,
@@ -119,18 +127,31 @@ def reproduce_command(
     )
     if scheduler is not None and local_cluster:
         raise ConfigError("scheduler: give --scheduler or --local-cluster, not both")
+    if scheduler is not None:
+        check_scheduler_address(scheduler)
+    security = tls_security(
+        *(str(f) if f is not None else None for f in (tls_ca_file, tls_cert, tls_key))
+    )
+    if security is not None and scheduler is None:
+        raise ConfigError("tls: the TLS options are for --scheduler tls://host:port")
     if workers is not None and workers < 1:
         raise ConfigError(f"workers: must be >= 1, got {workers}")
+    problem = writable_dir_problem(out)
+    if problem is not None:
+        raise ConfigError(f"out: {problem}")
     n_runs = len(p.conditions) * p.seeds
     console.print(
-        f"[bold]{p.name}[/]: {len(p.conditions)} conditions x {p.seeds} seeds = {n_runs} runs of "
-        f"{p.movements} movements on {p.env} -> {out}",
+        f"[bold]{escape(p.name)}[/]: {len(p.conditions)} conditions x {p.seeds} seeds = "
+        f"{n_runs} runs of {p.movements} movements on {escape(p.env)} -> {escape(str(out))}",
         soft_wrap=True,
+        highlight=False,
     )
     with contextlib.ExitStack() as stack:
         if scheduler is not None or local_cluster:
             executor, label = stack.enter_context(
-                dask_executor(scheduler, local_cluster=local_cluster, workers=workers)
+                dask_executor(
+                    scheduler, local_cluster=local_cluster, workers=workers, security=security
+                )
             )
         else:
             executor, label = None, None
@@ -148,7 +169,9 @@ def reproduce_command(
                 )
             if event == "failed":
                 err_console.print(
-                    f"[red]failed[/] {state.key}: {state.error}", highlight=False, soft_wrap=True
+                    f"[red]failed[/] {escape(f'{state.key}: {state.error}')}",
+                    highlight=False,
+                    soft_wrap=True,
                 )
 
         t0 = time.perf_counter()
@@ -165,9 +188,10 @@ def reproduce_command(
         _report(out)
     if result.failed:
         err_console.print(
-            f"[red]{len(result.failed)} runs failed[/]; errors in {out}/sweep.json; rerun the same "
-            "command to retry them",
+            f"[red]{len(result.failed)} runs failed[/]; errors in {escape(str(out))}/sweep.json; "
+            "rerun the same command to retry them",
             soft_wrap=True,
+            highlight=False,
         )
         raise typer.Exit(1)
 
@@ -185,17 +209,26 @@ def report_command(
 
 
 def _report(results: Path, html: Path | None = None) -> None:
+    from sgim.io import writable_dir_problem
     from sgim.report import build_report
 
+    if html is not None:
+        problem = writable_dir_problem(html.parent)
+        if problem is not None or html.is_dir():
+            raise ConfigError(f"html: cannot write {html} ({problem or 'a directory'})")
     rep = build_report(results, html_path=html)
     table = Table(title="claims")
     for col in ("claim", "verdict", "numbers"):
         table.add_column(col, overflow="fold")
     colours = {"held": "green", "not held": "red", "not tested": "dim"}
     for c in rep.claims:
-        table.add_row(c.id, f"[{colours[c.verdict]}]{c.verdict}[/]", c.summary)
+        table.add_row(escape(c.id), f"[{colours[c.verdict]}]{c.verdict}[/]", escape(c.summary))
     console.print(table)
-    console.print(f"report: {rep.html_path}\nsummary: {rep.summary_path}", soft_wrap=True)
+    console.print(
+        escape(f"report: {rep.html_path}\nsummary: {rep.summary_path}"),
+        soft_wrap=True,
+        highlight=False,
+    )
 
 
 def _progress() -> Progress:

@@ -622,41 +622,51 @@ def _record_config(out_dir: Path, record: dict[str, Any]) -> RunConfig:
         ) from None
 
 
-def complete_run_problem(out_dir: str | Path) -> str | None:
-    """Why the run in ``out_dir`` is not complete and intact, or None if it is.
-
-    Complete: ``result.json`` parses and names the movement count, and ``trace.npz`` is a
-    readable npz whose per-movement arrays have that many rows (headers only; cheap).
-    """
-    d = Path(out_dir)
-    try:
-        result = json.loads((d / RESULT_FILE).read_text())
-        movements = int(result["movements"])
-    except FileNotFoundError:
-        return f"no {RESULT_FILE}"
-    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, RecursionError) as exc:
-        return f"{RESULT_FILE} is damaged ({type(exc).__name__}: {exc})"
-    if not (d / TRACE_FILE).is_file():
-        return f"{TRACE_FILE} is missing"
-    try:
-        shapes = npz_shapes(d / TRACE_FILE)
-    except ValueError as exc:
-        return str(exc)
-    for key in ("actions", "outcomes", "goals", "competence", "strategy", "status"):
-        if key not in shapes:
-            return f"{d / TRACE_FILE} is damaged (no {key!r} array)"
-        if not shapes[key] or shapes[key][0] != movements:
-            shape = shapes[key]
-            return f"{d / TRACE_FILE} is damaged ({key!r} has shape {shape}, not {movements} rows)"
-    return None
-
-
 def _check_same(prior: RunConfig, config: RunConfig) -> None:
     a, b = prior.to_dict(), config.to_dict()
     diff = [k for k in a if a[k] != b.get(k)]
     if diff:
         k = diff[0]
         raise ConfigError(f"{k}: the run being resumed has {a[k]!r}, the command asks for {b[k]!r}")
+
+
+#: arrays of ``trace.npz`` with one row per movement
+MOVEMENT_ARRAYS = ("actions", "outcomes", "goals", "competence", "strategy", "goal_mode", "status")
+
+
+def complete_run_problem(out_dir: str | Path) -> str | None:
+    """Why the run in ``out_dir`` is not complete and intact, or None if it is.
+
+    Complete: ``result.json`` parses, and ``trace.npz`` is a readable npz whose per-movement
+    arrays (``outcomes`` at least) have ``config.movements`` rows (headers only; cheap).
+    """
+    d = Path(out_dir)
+    try:
+        record = _existing_record(d)
+        if record is None:
+            return f"no {CONFIG_FILE}"
+        movements = int(record["config"]["movements"])
+    except (ConfigError, KeyError, TypeError, ValueError) as exc:
+        return str(exc)
+    try:
+        json.loads((d / RESULT_FILE).read_text())
+    except FileNotFoundError:
+        return f"no {RESULT_FILE}"
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        return f"{d / RESULT_FILE} is damaged ({type(exc).__name__}: {exc})"
+    if not (d / TRACE_FILE).is_file():
+        return f"{d / TRACE_FILE} is missing"
+    try:
+        shapes = npz_shapes(d / TRACE_FILE)
+    except ValueError as exc:
+        return str(exc)
+    if "outcomes" not in shapes:
+        return f"{d / TRACE_FILE} is damaged (no 'outcomes' array)"
+    for key in MOVEMENT_ARRAYS:
+        shape = shapes.get(key)
+        if shape is not None and (not shape or shape[0] != movements):
+            return f"{d / TRACE_FILE} is damaged ({key!r} has shape {shape}, not {movements} rows)"
+    return None
 
 
 def load_run(out: str | Path) -> dict[str, Any]:

@@ -109,7 +109,7 @@ def load_benchmark(results: Path, runs: Sequence[RunRecord]) -> BenchmarkSet:
     """The sweep's saved benchmark set, else the one the first run's configuration implies."""
     path = results / BENCHMARK_FILE
     if path.is_file():
-        return BenchmarkSet.load(path)
+        return _load_set(BenchmarkSet.load, path)
     if not runs:
         raise ConfigError(f"results: {results} holds no runs and no {BENCHMARK_FILE}")
     from sgim.envs import make_env
@@ -126,7 +126,7 @@ def load_teaching(results: Path, runs: Sequence[RunRecord]) -> TeachingSet | Non
     used (its ``teacher.teaching_set``, or the environment's default); None without one."""
     path = results / TEACHING_FILE
     if path.is_file():
-        return TeachingSet.load(path)
+        return _load_set(TeachingSet.load, path)
     for r in runs:
         teacher = r.config.get("teacher") or {}
         if r.learner not in TEACHING_LEARNERS or teacher.get("kind", "scripted") != "scripted":
@@ -138,6 +138,13 @@ def load_teaching(results: Path, runs: Sequence[RunRecord]) -> TeachingSet | Non
 
         return default_teaching(make_env(r.config["env"], **r.config.get("env_params", {})))
     return None
+
+
+def _load_set(load: Any, path: Path) -> Any:
+    try:
+        return load(path)
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise ConfigError(f"results: {path} is damaged ({exc})") from None
 
 
 def run_time(result: dict[str, Any] | None) -> dict[str, float]:
@@ -568,6 +575,12 @@ def build_report(
         raise ConfigError(f"results: {root} is not a directory")
     sweep = read_sweep_file(root)
     all_runs = load_runs(root, complete_only=False)
+    damaged = [r for r in all_runs if r.result is not None and r.problem is not None]
+    if damaged:
+        raise ConfigError(
+            f"run {damaged[0].path}: {damaged[0].problem}; rerun sgim reproduce with the same "
+            "options to repair it"
+        )
     if not all_runs and sweep is None:
         raise ConfigError(f"results: {root} holds no sgim runs (no runs/*/seed-*/config.json)")
     runs = [r for r in all_runs if r.complete]

@@ -28,6 +28,7 @@ import contextlib
 import json
 import multiprocessing
 import os
+import re
 import socket
 import time
 import traceback
@@ -44,8 +45,15 @@ from typing import Any, Literal
 import numpy as np
 
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
-from sgim.experiment import CONFIG_FILE, RESULT_FILE, TRACE_FILE, RunConfig, load_run
-from sgim.io import atomic_write_json
+from sgim.experiment import (
+    CONFIG_FILE,
+    RESULT_FILE,
+    TRACE_FILE,
+    RunConfig,
+    complete_run_problem,
+    load_run,
+)
+from sgim.io import LockHeld, atomic_write_json, hold_lock, load_arrays, writable_dir_problem
 from sgim.teachers import TEACHING_LEARNERS  # their teacher.period is the preset's demo_every
 
 #: the paper's four algorithms (SPEC §8), in figure order
@@ -342,12 +350,53 @@ def local_executor(workers: int | None = None) -> ProcessPoolExecutor:
     )
 
 
+_SCHEDULER_ADDRESS = re.compile(
+    r"(?:(?P<protocol>tcp|tls|ucx|ws|wss)://)?(?P<host>\[[0-9A-Fa-f:.]+\]|[A-Za-z0-9_.-]+)"
+    r"(?::(?P<port>[0-9]{1,5}))?"
+)
+
+
+def check_scheduler_address(address: str) -> str:
+    """``address`` if it is a dask scheduler address (``tcp://host:port``, ``tls://host:port``,
+    ``host:port``), else ``ConfigError``."""
+    m = _SCHEDULER_ADDRESS.fullmatch(address)
+    if m is None or (m["port"] is not None and not 0 < int(m["port"]) < 65536):
+        raise ConfigError(
+            f"scheduler: expected an address like tcp://host:8786 or tls://host:8786, "
+            f"got {address!r}"
+        )
+    return address
+
+
+def tls_security(ca_file: str | None, cert: str | None, key: str | None) -> Any:
+    """A ``distributed.Security`` requiring TLS with the given client files (all three or
+    none; None: dask's configuration, ``distributed.comm.tls.*``, decides)."""
+    given = [f for f in (ca_file, cert, key) if f is not None]
+    if not given:
+        return None
+    if len(given) != 3:
+        raise ConfigError("tls: give --tls-ca-file, --tls-cert and --tls-key together")
+    for name, f in (("tls_ca_file", ca_file), ("tls_cert", cert), ("tls_key", key)):
+        if not Path(str(f)).is_file():
+            raise ConfigError(f"{name}: file not found: {f}")
+    from distributed.security import Security
+
+    return Security(
+        tls_ca_file=ca_file, tls_client_cert=cert, tls_client_key=key, require_encryption=True
+    )
+
+
 @contextlib.contextmanager
 def dask_executor(
-    scheduler: str | None = None, *, local_cluster: bool = False, workers: int | None = None
+    scheduler: str | None = None,
+    *,
+    local_cluster: bool = False,
+    workers: int | None = None,
+    security: Any = None,
 ) -> Iterator[tuple[Executor, str]]:
-    """A ``dask.distributed`` executor: on the cluster at ``scheduler`` (``tcp://host:port``), or
-    on a ``LocalCluster`` of ``workers`` single-threaded worker processes (``local_cluster``).
+    """A ``dask.distributed`` executor: on the cluster at ``scheduler`` (``tcp://host:port`` or
+    ``tls://host:port`` with ``security``, a ``distributed.Security``), or on a ``LocalCluster``
+    of ``workers`` single-threaded worker processes (``local_cluster``).
 
     Workers must import the same ``sgim`` and see the sweep's output directory (a shared file
     system on a cluster). Dask's nannies start workers with ``OMP_NUM_THREADS=1`` and friends;
@@ -374,9 +423,19 @@ def dask_executor(
             client = stack.enter_context(Client(cluster))
             label = f"dask LocalCluster ({n} workers)"
         else:
+            assert scheduler is not None
+            check_scheduler_address(scheduler)
+            if scheduler.startswith("tls://") and security is None:
+                from distributed.security import Security
+
+                if Security().get_connection_args("client").get("ssl_context") is None:
+                    raise ConfigError(
+                        f"scheduler: {scheduler} needs TLS certificates: give --tls-ca-file, "
+                        "--tls-cert and --tls-key, or dask's distributed.comm.tls settings"
+                    )
             try:
-                client = stack.enter_context(Client(scheduler, timeout="30s"))
-            except OSError as exc:
+                client = stack.enter_context(Client(scheduler, timeout="30s", security=security))
+            except (OSError, ValueError, TypeError) as exc:  # TimeoutError is an OSError
                 raise ConfigError(f"scheduler: cannot reach {scheduler}: {exc}") from None
             label = f"dask {scheduler}"
         client.run(pin_threads)
@@ -452,8 +511,15 @@ def run_sweep(
     seeds or conditions extend it (``GRID_FIELDS``), any other change raises ``ConfigError``.
     """
     out_dir = Path(out).resolve()
+    problem = writable_dir_problem(out_dir)
+    if problem is not None:
+        raise ConfigError(f"out: {problem}")
     specs = preset.run_specs()
-    out_dir.mkdir(parents=True, exist_ok=True)
+    validate_runs(specs)
+    try:
+        out_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ConfigError(f"out: cannot create {out_dir} ({exc.strerror or exc})") from None
     with _lock(out_dir):
         record = _open_record(out_dir, preset)
         prior_runs = record.get("runs") or {}
@@ -525,6 +591,22 @@ def run_sweep(
     return result
 
 
+def validate_runs(specs: Sequence[RunSpec]) -> None:
+    """Build the first run of every condition (``sgim.experiment.build``): names, parameters
+    and files are checked before anything is written or submitted (``ConfigError``)."""
+    from sgim.experiment import build
+
+    seen: set[str] = set()
+    for spec in specs:
+        if spec.condition in seen:
+            continue
+        seen.add(spec.condition)
+        try:
+            build(spec.config)
+        except ConfigError as exc:
+            raise ConfigError(f"{exc} (condition {spec.condition})") from None
+
+
 def _stop_pool(pool: Executor) -> None:
     """Cancel what has not started and end the pool's workers now (their runs resume later)."""
     procs = dict(getattr(pool, "_processes", None) or {})  # ProcessPoolExecutor's workers
@@ -566,9 +648,9 @@ def _initial_state(out_dir: Path, spec: RunSpec, prior: dict[str, Any] | None) -
         dir=spec.rel_dir,
         attempts=int((prior or {}).get("attempts", 0)),
     )
-    result_path = out_dir / spec.rel_dir / RESULT_FILE
-    if result_path.is_file():
-        res = json.loads(result_path.read_text())
+    run_dir = out_dir / spec.rel_dir
+    if (run_dir / RESULT_FILE).is_file() and complete_run_problem(run_dir) is None:
+        res = json.loads((run_dir / RESULT_FILE).read_text())
         st.status = "skipped"
         st.final = res.get("final")
         st.timing_s = res.get("timing_s")
@@ -590,7 +672,7 @@ def _open_record(out_dir: Path, preset: Preset) -> dict[str, Any]:
     try:
         record: dict[str, Any] = json.loads(path.read_text())
         prior = Preset.from_dict(record["preset"]).to_dict()
-    except (json.JSONDecodeError, KeyError, ConfigError) as exc:
+    except (OSError, UnicodeDecodeError, ValueError, KeyError, TypeError, ConfigError) as exc:
         raise ConfigError(f"out: {path} is not a valid sgim sweep file ({exc})") from None
     asked = preset.to_dict()
     diff = [k for k in asked if k not in GRID_FIELDS and prior.get(k) != asked[k]]
@@ -631,44 +713,21 @@ def _save_sets(out_dir: Path, preset: Preset) -> None:
 
 @contextlib.contextmanager
 def _lock(out_dir: Path) -> Iterator[None]:
-    """One sweep at a time per directory (a second one would write the same runs)."""
+    """One sweep at a time per directory (a second one would write the same runs).
+
+    An exclusive ``flock`` (``sgim.io.hold_lock``): released by the kernel when its holder dies,
+    so a lock is never stale and can never be held twice.
+    """
     path = out_dir / LOCK_FILE
-    me = {"host": socket.gethostname(), "pid": os.getpid(), "started": _now()}
-    for _ in range(2):
-        try:
-            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY)
-        except FileExistsError:
-            if _stale(path):
-                path.unlink(missing_ok=True)
-                continue
-            holder = path.read_text(errors="replace").strip()
-            raise ConfigError(
-                f"out: {out_dir} is in use by another sweep ({holder}); wait for it, or delete "
-                f"{path} if that sweep is gone"
-            ) from None
-        with os.fdopen(fd, "w") as fh:
-            json.dump(me, fh)
-        break
     try:
-        yield
-    finally:
-        path.unlink(missing_ok=True)
-
-
-def _stale(path: Path) -> bool:
-    try:
-        holder = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError):
-        return True
-    if holder.get("host") != socket.gethostname():
-        return False
-    try:
-        os.kill(int(holder["pid"]), 0)
-    except ProcessLookupError:
-        return True
-    except (PermissionError, KeyError, ValueError, TypeError):
-        return False
-    return False
+        with hold_lock(path, "another sweep"):
+            yield
+    except LockHeld as exc:
+        raise ConfigError(
+            f"out: {out_dir} is in use by another sweep ({exc}); wait for it to finish"
+        ) from None
+    except PermissionError as exc:
+        raise ConfigError(f"out: cannot write in {out_dir} ({exc.strerror or exc})") from None
 
 
 def _now() -> str:
@@ -707,15 +766,20 @@ class RunRecord:
     def seed(self) -> int:
         return int(self.config["seed"])
 
+    #: why the run is not complete and intact (``complete_run_problem``), None if it is
+    problem: str | None = None
+
     @property
     def complete(self) -> bool:
-        return self.result is not None and (self.path / TRACE_FILE).is_file()
+        return self.result is not None and self.problem is None
 
     @cached_property
     def trace(self) -> dict[str, np.ndarray]:
-        """The arrays of ``trace.npz`` (complete runs only)."""
-        with np.load(self.path / TRACE_FILE, allow_pickle=False) as npz:
-            return {k: npz[k] for k in npz.files}
+        """The arrays of ``trace.npz`` (complete runs); ``ConfigError`` naming a damaged one."""
+        try:
+            return load_arrays(self.path / TRACE_FILE)
+        except ValueError as exc:
+            raise ConfigError(f"run {self.path}: {exc}; rerun the sweep to repair it") from None
 
     @property
     def final_error(self) -> float:
@@ -736,10 +800,22 @@ def load_runs(out: str | Path, *, complete_only: bool = True) -> list[RunRecord]
             k = int(run_dir.name.removeprefix("seed-"))
         except ValueError:
             continue
-        data = load_run(run_dir)
+        try:
+            data = load_run(run_dir)
+            RunConfig.from_dict(data["record"]["config"])
+        except (ValueError, ConfigError) as exc:
+            raise ConfigError(f"run {run_dir}: {exc}") from None
         rows = data["evaluations"]
         cols = {c: np.array([r[c] for r in rows], dtype=float) for c in (rows[0] if rows else {})}
-        rec = RunRecord(run_dir.parent.name, k, run_dir, data["record"], cols, data["result"])
+        rec = RunRecord(
+            run_dir.parent.name,
+            k,
+            run_dir,
+            data["record"],
+            cols,
+            data["result"],
+            data["problem"],
+        )
         if rec.complete or not complete_only:
             records.append(rec)
     records.sort(key=lambda r: (r.condition, r.seed_index))
@@ -758,8 +834,17 @@ def read_sweep_file(out: str | Path) -> dict[str, Any] | None:
     path = Path(out) / SWEEP_FILE
     if not path.is_file():
         return None
-    record: dict[str, Any] = json.loads(path.read_text())
-    return record
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise ConfigError(f"results: {path} is damaged ({exc})") from None
+    if not isinstance(record, dict) or not isinstance(record.get("runs", {}), dict):
+        raise ConfigError(f"results: {path} is damaged (not an sgim sweep file)")
+    fields = ("condition", "learner", "task_space", "seed_index", "seed", "status")
+    for key, st in (record.get("runs") or {}).items():
+        if not isinstance(st, dict) or any(f not in st for f in fields):
+            raise ConfigError(f"results: {path} is damaged (run {key!r} lacks {fields})")
+    return dict(record)
 
 
 __all__ = [
