@@ -49,7 +49,7 @@ def test_bad_actions_raise(bad: np.ndarray, match: str) -> None:
 def test_unknown_env_and_parameter_are_named() -> None:
     with pytest.raises(ValueError, match="unknown environment 'nope'"):
         make_env("nope")
-    with pytest.raises(ValueError, match="env.wobble: unknown parameter"):
+    with pytest.raises(ValueError, match="env_params.wobble: unknown parameter"):
         make_env("arm", wobble=1)
     with pytest.raises(ValueError, match="joints must be a positive integer"):
         make_env("arm", joints=0)

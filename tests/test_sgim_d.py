@@ -195,9 +195,9 @@ def test_learners_need_a_teacher_and_validate_params() -> None:
         make_learner("sgim-d", ctx2, {"imitations": -1})
     with pytest.raises(ConfigError, match="epsilon must be in"):
         make_learner("demos-only", ctx2, {"epsilon": 2.0})
-    with pytest.raises(ConfigError, match="learner.emulation_competence: invalid value"):
+    with pytest.raises(ConfigError, match="learner_params.emulation_competence: invalid value"):
         make_learner("sgim-d", ctx2, {"emulation_competence": "maybe"})
-    with pytest.raises(ConfigError, match="learner.interest"):
+    with pytest.raises(ConfigError, match="learner_params.interest"):
         make_learner("demos-only", ctx2, {"interest": {}})
 
 

@@ -193,7 +193,9 @@ class _OutcomeIndex:
             d2 = np.concatenate((td2, d2))
         order = np.lexsort((ix, d2))[:kk]
         d2k = d2[order]
-        if not d2k[-1] < last * last * (1.0 - self._REL):
+        # ask the tree for more points unless its answer already bounds the k-th distance; with
+        # the whole tree asked (``last`` = inf) the answer is exact: stop (also when d2 is inf)
+        if last < np.inf and not d2k[-1] < last * last * (1.0 - self._REL):
             return self.query_one(yt, n, q, k, extra=max(2 * extra, 8))
         return d2k, ix[order]
 

@@ -62,6 +62,43 @@ class GridCells:
         return Box(low, low + step)
 
 
+def _numbers(value: Any, name: str) -> FloatArray:
+    """A JSON array of numbers as floats; strings, booleans, ragged lists and numbers beyond
+    float range raise ``ValueError`` naming ``name`` (no silent coercion)."""
+    try:
+        arr = np.asarray(value)
+    except ValueError:
+        raise ValueError(f"{name}: expected a regular array of numbers") from None
+    if arr.size and arr.dtype.kind not in "iuf":
+        raise ValueError(f"{name}: expected numbers, got {arr.dtype.kind!r}-typed values")
+    try:
+        return arr.astype(float)
+    except OverflowError:
+        raise ValueError(f"{name}: number out of range") from None
+
+
+def _integer(value: Any, name: str) -> int:
+    if isinstance(value, bool) or not isinstance(value, int):
+        raise ValueError(f"{name}: expected an integer, got {value!r}")
+    return value
+
+
+def _grid_json(d: Any) -> GridCells:
+    """``{"box": ..., "shape": [...]}``: one cell count (an integer >= 1) per box dimension."""
+    box = Box(
+        _numbers(d["box"]["low"], "grid.box.low"), _numbers(d["box"]["high"], "grid.box.high")
+    )
+    shape = d["shape"]
+    if not isinstance(shape, list) or len(shape) != box.dim:
+        raise ValueError(f"grid.shape: expected {box.dim} cell counts, got {shape!r}")
+    for s in shape:
+        if _integer(s, "grid.shape") < 1:
+            raise ValueError(f"grid.shape: cell counts must be >= 1, got {shape!r}")
+    if np.prod(np.asarray(shape, dtype=float)) > 2**40:
+        raise ValueError(f"grid.shape: at most 2**40 cells, got {shape!r}")
+    return GridCells(box, tuple(shape))
+
+
 @dataclass(frozen=True, eq=False)
 class BenchmarkSet:
     """Test goals, one per occupied grid cell, and the grid they came from."""
@@ -96,10 +133,8 @@ class BenchmarkSet:
     @classmethod
     def from_json(cls, d: dict[str, Any]) -> BenchmarkSet:
         try:
-            goals = np.asarray(d["goals"], dtype=float)
-            grid = GridCells(
-                Box.from_json(d["grid"]["box"]), tuple(int(s) for s in d["grid"]["shape"])
-            )
+            goals = _numbers(d["goals"], "goals")
+            grid = _grid_json(d["grid"])
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"benchmark set: malformed file ({exc})") from None
         if goals.ndim != 2 or goals.shape[1] != grid.box.dim or not np.all(np.isfinite(goals)):
@@ -211,14 +246,12 @@ class TeachingSet:
     @classmethod
     def from_json(cls, d: dict[str, Any]) -> TeachingSet:
         try:
-            grid = GridCells(
-                Box.from_json(d["grid"]["box"]), tuple(int(s) for s in d["grid"]["shape"])
-            )
+            grid = _grid_json(d["grid"])
             demos = d["demonstrations"]
-            actions = np.asarray([x["action"] for x in demos], dtype=float)
-            outcomes = np.asarray([x["outcome"] for x in demos], dtype=float)
-            cells = np.asarray([int(x["cell"]) for x in demos], dtype=np.int64)
-            variance = np.asarray([float(x["variance"]) for x in demos], dtype=float)
+            actions = _numbers([x["action"] for x in demos], "action")
+            outcomes = _numbers([x["outcome"] for x in demos], "outcome")
+            cells = np.asarray([_integer(x["cell"], "cell") for x in demos], dtype=np.int64)
+            variance = _numbers([x["variance"] for x in demos], "variance")
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(
                 f"teaching set: malformed file ({type(exc).__name__}: {exc})"

@@ -237,9 +237,10 @@ def load_demonstrations(
     if not p.is_file():
         raise ConfigError(f"teacher.file: file not found: {p}")
     n_a, n_y = motor_space.dim, outcome_space.dim
+    is_csv = p.suffix.lower() == ".csv"
     try:
-        rows = _read_csv(p, n_a, n_y) if p.suffix.lower() == ".csv" else _read_json(p)
-    except (OSError, UnicodeDecodeError) as exc:
+        rows = _read_csv(p, n_a, n_y) if is_csv else _read_json(p)
+    except (OSError, UnicodeDecodeError, csv.Error) as exc:
         raise ConfigError(f"teacher.file: cannot read {p} ({exc})") from None
     if not rows:
         raise ConfigError(f"teacher.file: {p}: no demonstrations")
@@ -247,8 +248,10 @@ def load_demonstrations(
     hi_y = outcome_space.high + outcome_tolerance
     actions, outcomes = [], []
     for r, (where, act, out) in enumerate(rows, start=1):
-        a = _check_vector(p, r, where, "action", act, n_a, motor_space.low, motor_space.high)
-        y = _check_vector(p, r, where, "outcome", out, n_y, lo_y, hi_y)
+        a = _check_vector(
+            p, r, where, "action", act, n_a, motor_space.low, motor_space.high, is_csv
+        )
+        y = _check_vector(p, r, where, "outcome", out, n_y, lo_y, hi_y, is_csv)
         actions.append(a)
         outcomes.append(y)
     return np.array(actions), np.array(outcomes)
@@ -268,7 +271,9 @@ def _check_vector(
     n: int,
     low: FloatArray,
     high: FloatArray,
+    text: bool = False,
 ) -> FloatArray:
+    """``values`` as ``n`` finite numbers in ``[low, high]``; strings (ASCII) only if ``text``."""
     if not isinstance(values, list | tuple):
         raise _fail(path, row, where, field, f"expected a list of {n} numbers, got {values!r}")
     if len(values) != n:
@@ -277,6 +282,8 @@ def _check_vector(
     for j, v in enumerate(values):
         name = f"{field}[{j}]"
         if isinstance(v, bool) or not isinstance(v, int | float | str):
+            raise _fail(path, row, where, name, f"not a number: {v!r}")
+        if isinstance(v, str) and not (text and v.isascii()):
             raise _fail(path, row, where, name, f"not a number: {v!r}")
         try:
             x = float(v)
@@ -291,7 +298,7 @@ def _check_vector(
 
 
 def _read_csv(path: Path, n_a: int, n_y: int) -> list[tuple[str, Any, Any]]:
-    with path.open(newline="") as fh:
+    with path.open(newline="", encoding="utf-8-sig") as fh:  # a BOM is not part of "a0"
         reader = csv.reader(fh)
         try:
             header = [h.strip() for h in next(reader)]
@@ -304,6 +311,9 @@ def _read_csv(path: Path, n_a: int, n_y: int) -> list[tuple[str, Any, Any]]:
                 f"teacher.file: {path}: header: missing column(s) {', '.join(missing)} "
                 f"(expected a0..a{n_a - 1}, y0..y{n_y - 1})"
             )
+        twice = sorted({h for h in header if h in want and header.count(h) > 1})
+        if twice:
+            raise ConfigError(f"teacher.file: {path}: header: column(s) {', '.join(twice)} twice")
         col = {h: i for i, h in enumerate(header)}
         rows: list[tuple[str, Any, Any]] = []
         for values in reader:

@@ -53,7 +53,8 @@ def _construct(cls: Any, name: str, preset: dict[str, Any], params: dict[str, An
     for key in params:
         if key not in allowed:
             raise ValueError(
-                f"env.{key}: unknown parameter for {name!r}; known: {', '.join(sorted(allowed))}"
+                f"env_params.{key}: unknown parameter for {name!r}; "
+                f"known: {', '.join(sorted(allowed))}"
             )
     merged = {**preset, **params}
     try:

@@ -43,14 +43,14 @@ class LearnerContext:
 
 
 def _random(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
-    p = build_dataclass(RandomParams, params, "learner")
+    p = build_dataclass(RandomParams, params, "learner_params")
     return RandomBabbling(
         motor_space=ctx.motor_space, n_outcomes=ctx.task_space.dim, rng=ctx.rng, params=p
     )
 
 
 def _sagg_riac(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
-    p = build_dataclass(SaggRiacParams, params, "learner")
+    p = build_dataclass(SaggRiacParams, params, "learner_params")
     return SaggRiac(
         motor_space=ctx.motor_space,
         task_space=ctx.task_space,

@@ -410,7 +410,7 @@ class DemosOnly:
 
 
 def _sgim_d(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
-    p = build_dataclass(SgimDParams, params, "learner")
+    p = build_dataclass(SgimDParams, params, "learner_params")
     return SgimD(
         motor_space=ctx.motor_space,
         task_space=ctx.task_space,
@@ -422,7 +422,7 @@ def _sgim_d(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
 
 
 def _demos_only(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
-    p = build_dataclass(DemosOnlyParams, params, "learner")
+    p = build_dataclass(DemosOnlyParams, params, "learner_params")
     return DemosOnly(
         motor_space=ctx.motor_space,
         n_outcomes=ctx.task_space.dim,
