@@ -15,6 +15,7 @@ from typing import Annotated
 
 import typer
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from sgim.config import ConfigError, load_toml, parse_assignments
@@ -78,8 +79,12 @@ def build_command(
     force: Annotated[bool, typer.Option(help="Overwrite existing set files in --out.")] = False,
 ) -> None:
     """Pool runs, draw the benchmark set, select the teaching set, write them with provenance."""
+    from sgim.io import writable_dir_problem
     from sgim.sets import BENCHMARK_FILE, TEACHING_FILE, build_sets, write_sets
 
+    problem = writable_dir_problem(out)
+    if problem is not None:
+        raise ConfigError(f"out: {problem}")
     env_params = load_toml(env_config) if env_config is not None else {}
     env_params.update(parse_assignments(assignments or []))
     bgrid = _grid(benchmark_grid, "benchmark_grid")
@@ -110,7 +115,7 @@ def build_command(
             teaching_grid=tgrid,
             workers=workers,
             command=command,
-            log=lambda m: _console.print(m, highlight=False),
+            log=lambda m: _console.print(escape(m), highlight=False),
         )
     except ConfigError:
         raise
@@ -118,7 +123,7 @@ def build_command(
         raise ConfigError(str(exc)) from None
     files = write_sets(out, built, actions=not no_actions)
     prov = built.provenance
-    table = Table(title=f"sets of {env} (seed {seed})", show_header=False)
+    table = Table(title=escape(f"sets of {env} (seed {seed})"), show_header=False)
     table.add_row("pooled outcomes", str(prov["pool_points"]))
     table.add_row("benchmark goals", str(prov["benchmark_goals"]))
     table.add_row("teaching demonstrations", str(prov["teaching_demonstrations"]))
@@ -127,7 +132,7 @@ def build_command(
         "wall time (s)",
         f"pool {prov['wall_s']['pool']:.1f}, teaching {prov['wall_s']['teaching']:.1f}",
     )
-    table.add_row("files", ", ".join(str(f) for f in files))
+    table.add_row("files", escape(", ".join(str(f) for f in files)))
     Console().print(table)
 
 
