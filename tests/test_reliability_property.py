@@ -25,8 +25,27 @@ import sgim.sweep as sweep
 from sgim.cli import main
 
 #: values as ``--set`` would parse them (JSON or raw text)
-ODD_TEXT = ["[/x]", "[test]", "[bold]x", "NaN", "-Infinity", "Infinity", "1e400", "-1e309",
-            "../../etc", "a\\b", "\u0661", " ", "", "{", "[1,", "null", "true", "é/ü", "x]["]  # fmt: skip
+ODD_TEXT = [
+    "[/x]",
+    "[test]",
+    "[bold]x",
+    "NaN",
+    "-Infinity",
+    "Infinity",
+    "1e400",
+    "-1e309",
+    "../../etc",
+    "a\\b",
+    "\u0661",
+    " ",
+    "",
+    "{",
+    "[1,",
+    "null",
+    "true",
+    "é/ü",
+    "x][",
+]
 NUMBERS = st.one_of(
     st.integers(min_value=-(10**30), max_value=10**30),
     st.sampled_from([0, -1, 2**63, 2**64, -(2**63) - 1, 10**400]),
@@ -34,9 +53,11 @@ NUMBERS = st.one_of(
 )
 JSON_VALUES = st.recursive(
     st.one_of(NUMBERS, st.booleans(), st.none(), st.sampled_from(ODD_TEXT), st.text(max_size=8)),
-    lambda inner: st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=4), inner, max_size=2),
+    lambda inner: (
+        st.lists(inner, max_size=3) | st.dictionaries(st.text(max_size=4), inner, max_size=2)
+    ),
     max_leaves=6,
-)  # fmt: skip
+)
 
 
 def _as_text(value: Any) -> str:
@@ -48,16 +69,52 @@ def _as_text(value: Any) -> str:
         return str(value)
 
 
-RUN_KEYS = ["env", "learner", "movements", "eval_every", "seed", "task_space",
-            "task_space_scale", "benchmark", "batch", "env_params.noise", "env_params.joints",
-            "learner_params.eps_sim", "learner_params.explore_scale",
-            "learner_params.interest.g_max", "learner_params.inverse.k_max", "teacher.period",
-            "teacher.kind", "teacher.file", "teacher.teaching_set", "bogus", "env_params.bogus",
-            "learner_params", "env_params.[/x]", "[red]k"]  # fmt: skip
-SWEEP_KEYS = ["env", "learners", "task_spaces", "seeds", "movements", "eval_every",
-              "demo_every", "root_seed", "large_scale", "skip", "benchmark", "batch",
-              "learner_params.sagg-riac.eps_sim", "learner_params.random", "teacher.period",
-              "env_params.noise", "nope", "[/x]"]  # fmt: skip
+RUN_KEYS = [
+    "env",
+    "learner",
+    "movements",
+    "eval_every",
+    "seed",
+    "task_space",
+    "task_space_scale",
+    "benchmark",
+    "batch",
+    "env_params.noise",
+    "env_params.joints",
+    "learner_params.eps_sim",
+    "learner_params.explore_scale",
+    "learner_params.interest.g_max",
+    "learner_params.inverse.k_max",
+    "teacher.period",
+    "teacher.kind",
+    "teacher.file",
+    "teacher.teaching_set",
+    "bogus",
+    "env_params.bogus",
+    "learner_params",
+    "env_params.[/x]",
+    "[red]k",
+]
+SWEEP_KEYS = [
+    "env",
+    "learners",
+    "task_spaces",
+    "seeds",
+    "movements",
+    "eval_every",
+    "demo_every",
+    "root_seed",
+    "large_scale",
+    "skip",
+    "benchmark",
+    "batch",
+    "learner_params.sagg-riac.eps_sim",
+    "learner_params.random",
+    "teacher.period",
+    "env_params.noise",
+    "nope",
+    "[/x]",
+]
 OUT_NAMES = st.sampled_from(["o", "o[/]", "[b]o", "sub/o", "o]", "ümlaut", "file/sub", "file"])
 
 
@@ -133,8 +190,17 @@ SETTINGS = settings(
     out=OUT_NAMES,
     options=st.lists(
         st.tuples(
-            st.sampled_from(["--movements", "--seed", "--eval-every", "--task-space-scale",
-                             "--env", "--learner", "--task-space"]),  # fmt: skip
+            st.sampled_from(
+                [
+                    "--movements",
+                    "--seed",
+                    "--eval-every",
+                    "--task-space-scale",
+                    "--env",
+                    "--learner",
+                    "--task-space",
+                ]
+            ),
             st.one_of(st.sampled_from(ODD_TEXT), NUMBERS.map(_as_text)),
         ),
         max_size=2,
@@ -162,8 +228,18 @@ def test_run_config_parsing_never_fails_internally(
     out=OUT_NAMES,
     options=st.lists(
         st.tuples(
-            st.sampled_from(["--seeds", "--movements", "--workers", "--learners", "--env",
-                             "--task-spaces", "--scheduler", "--preset"]),  # fmt: skip
+            st.sampled_from(
+                [
+                    "--seeds",
+                    "--movements",
+                    "--workers",
+                    "--learners",
+                    "--env",
+                    "--task-spaces",
+                    "--scheduler",
+                    "--preset",
+                ]
+            ),
             st.one_of(st.sampled_from(ODD_TEXT), NUMBERS.map(_as_text)),
         ),
         max_size=2,
