@@ -104,3 +104,38 @@ def test_sigterm_to_reproduce_ends_its_workers_and_its_lock(tmp_path: Path) -> N
     runs = json.loads((out / "sweep.json").read_text())["runs"]
     assert {r["status"] for r in runs.values()} <= {"cancelled", "failed", "pending"}
     assert os.path.isdir(out / "runs")
+
+
+def test_a_read_only_directory_is_a_one_line_error(tmp_path: Path) -> None:
+    """As a user who cannot write there (root writes anywhere: then as ``nobody``)."""
+    import shutil
+    import tempfile
+
+    prefix: list[str] = []
+    base = tmp_path
+    if os.geteuid() == 0:
+        if shutil.which("setpriv") is None:
+            import pytest
+
+            pytest.skip("running as root without setpriv")
+        prefix = ["setpriv", "--reuid=65534", "--regid=65534", "--clear-groups"]
+        base = Path(tempfile.mkdtemp(dir="/tmp"))
+        base.chmod(0o777)
+    try:
+        (base / "ro").mkdir()
+        (base / "ro").chmod(0o555)
+        for out in ("ro", "ro/run"):
+            res = subprocess.run(
+                [*prefix, *_sgim("run", "--env", "arm3", "--movements", "10", "--out", out)],
+                cwd=base,
+                capture_output=True,
+                text=True,
+                timeout=120,
+            )
+            assert res.returncode == 2, res.stderr
+            assert res.stderr.startswith("error: out: ") and "is not writable" in res.stderr
+            assert len(res.stderr.strip().splitlines()) == 1
+        assert not list((base / "ro").iterdir())
+    finally:
+        if base != tmp_path:
+            shutil.rmtree(base, ignore_errors=True)
