@@ -7,7 +7,7 @@ from __future__ import annotations
 import json
 import os
 import sys
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from unittest import mock
 
@@ -23,6 +23,9 @@ from sgim.memory import Memory
 from sgim.sets import BenchmarkSet
 from sgim.sweep import LOCK_FILE, Preset, _lock, load_runs, run_sweep
 
+#: ``cli(*args)`` -> (exit code, stdout, stderr)
+Cli = Callable[..., tuple[int, str, str]]
+
 SMALL = {"env": "arm3", "movements": 400, "eval_every": 100, "seed": 7}
 
 
@@ -30,7 +33,7 @@ class Interrupt(Exception):
     pass
 
 
-def _stop_at(n: int) -> object:
+def _stop_at(n: int) -> Callable[[int, int, object], None]:
     def progress(done: int, total: int, ev: object) -> None:
         if done >= n:
             raise Interrupt
@@ -50,7 +53,7 @@ def _interrupted(out: Path, **overrides: object) -> RunConfig:
 @pytest.fixture
 def cli(
     capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, tmp_path: Path
-) -> Iterator[object]:
+) -> Iterator[Cli]:
     """``cli(*args)`` runs ``sgim.cli.main`` in this process in ``tmp_path``; returns
     ``(exit code, stdout, stderr)``."""
     import signal
@@ -206,34 +209,50 @@ def test_4_the_sweep_lock_cannot_be_held_twice(tmp_path: Path) -> None:
 # 6. markup in user text
 
 
-def test_6_user_text_is_printed_literally(cli: object, tmp_path: Path) -> None:
-    call = cli  # type: ignore[assignment]
-    _exit2(call("run", "--env", "[/x]", "--out", "o", "--quiet"), "'[/x]'")  # type: ignore[operator]
-    _exit2(call("run", "--env", "[test]", "--out", "o", "--quiet"), "'[test]'")  # type: ignore[operator]
-    _exit2(call("run", "--set", "movements=NaN", "--out", "o", "--quiet"), "got nan")  # type: ignore[operator]
-    code, out, err = call(  # type: ignore[operator]
+def test_6_user_text_is_printed_literally(cli: Cli, tmp_path: Path) -> None:
+    call = cli
+    _exit2(call("run", "--env", "[/x]", "--out", "o", "--quiet"), "'[/x]'")
+    _exit2(call("run", "--env", "[test]", "--out", "o", "--quiet"), "'[test]'")
+    _exit2(call("run", "--set", "movements=NaN", "--out", "o", "--quiet"), "got nan")
+    code, out, err = call(
         "run", "--env", "arm3", "--movements", "20", "--eval-every", "10", "--out", "res[/]/x"
     )
     assert code == 0, err
     assert "res[/]/x: 20 movements" in out
     assert (tmp_path / "res[" / "]" / "x" / "result.json").is_file()
-    _exit2(call("render", "--action-file", "a[b].json", "--out", "a[b].png"), "a[b].json")  # type: ignore[operator]
+    _exit2(call("render", "--action-file", "a[b].json", "--out", "a[b].png"), "a[b].json")
     assert not list(tmp_path.glob("o*"))
+
+
+def test_6_render_names_the_file_it_wrote(
+    cli: Cli, tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sgim.envs.fishing.render as render
+
+    def fake_render(action: object, out: Path, **kwargs: object) -> Path:
+        Path(out).write_bytes(b"png")  # the CLI's printing is under test, not MuJoCo's GL
+        return Path(out)
+
+    monkeypatch.setattr(render, "render_cast", fake_render)
+    (tmp_path / "a.json").write_text(json.dumps([0.0] * 24))
+    code, out, err = cli("render", "--action-file", "a.json", "--out", "a[b].png")
+    assert code == 0, err
+    assert out.strip() == "wrote a[b].png" and (tmp_path / "a[b].png").is_file()
 
 
 # ----------------------------------------------------------------------------------------------
 # 7. squared distances that would overflow
 
 
-def test_7_absurd_task_spaces_and_goals_are_refused(cli: object, tmp_path: Path) -> None:
-    call = cli  # type: ignore[assignment]
-    _exit2(call("run", "--task-space-scale", "1e200", "--out", "o"), "task_space_scale: 1e+200")  # type: ignore[operator]
+def test_7_absurd_task_spaces_and_goals_are_refused(cli: Cli, tmp_path: Path) -> None:
+    call = cli
+    _exit2(call("run", "--task-space-scale", "1e200", "--out", "o"), "task_space_scale: 1e+200")
     bench = {
         "goals": [[1e200, 0.0]],
         "grid": {"box": {"low": [-1.0, -1.0], "high": [1.0, 1.0]}, "shape": [2, 2]},
     }
     (tmp_path / "b.json").write_text(json.dumps(bench))
-    _exit2(call("run", "--env", "arm3", "--set", "benchmark=b.json", "--out", "o"), "1e+200")  # type: ignore[operator]
+    _exit2(call("run", "--env", "arm3", "--set", "benchmark=b.json", "--out", "o"), "1e+200")
     assert not (tmp_path / "o").exists()
 
 
@@ -257,19 +276,19 @@ def test_7_query_one_terminates_on_infinite_distances() -> None:
 # 8, 17. damaged files are named; complete runs are verified
 
 
-def test_8_an_empty_checkpoint_is_named(cli: object, tmp_path: Path) -> None:
-    call = cli  # type: ignore[assignment]
+def test_8_an_empty_checkpoint_is_named(cli: Cli, tmp_path: Path) -> None:
+    call = cli
     args = ["run", "--env", "arm3", "--movements", "400", "--eval-every", "100", "--seed", "7"]
     _interrupted(tmp_path / "r")
     (tmp_path / "r" / "checkpoint.npz").write_bytes(b"")
-    _exit2(call(*args, "--out", "r", "--resume", "--quiet"), "checkpoint: ", "checkpoint.npz")  # type: ignore[operator]
+    _exit2(call(*args, "--out", "r", "--resume", "--quiet"), "checkpoint: ", "checkpoint.npz")
 
 
 @pytest.mark.parametrize("damage", ["empty", "truncated", "deleted"])
 def test_8_17_a_complete_run_with_a_damaged_trace_is_not_complete(
-    cli: object, tmp_path: Path, damage: str
+    cli: Cli, tmp_path: Path, damage: str
 ) -> None:
-    call = cli  # type: ignore[assignment]
+    call = cli
     whole = tmp_path / "whole"
     run(RunConfig.from_dict(SMALL), whole)
     good = (whole / "trace.npz").read_bytes()
@@ -279,7 +298,7 @@ def test_8_17_a_complete_run_with_a_damaged_trace_is_not_complete(
     else:
         trace.write_bytes(b"" if damage == "empty" else good[: len(good) // 2])
     assert complete_run_problem(whole) is not None
-    code, out, err = call("show", str(whole))  # type: ignore[operator]
+    code, out, err = call("show", str(whole))
     assert code == 0 and "damaged" in out, (out, err)
     run(RunConfig.from_dict(SMALL), whole, resume=True)  # repairs it: the same bytes again
     assert (whole / "trace.npz").read_bytes() == good
@@ -322,9 +341,9 @@ def test_17_a_sweep_reruns_a_complete_run_whose_trace_is_gone(tmp_path: Path) ->
     ],
 )
 def test_9_13_bad_values_stop_before_the_directory_exists(
-    cli: object, tmp_path: Path, args: list[str], message: str
+    cli: Cli, tmp_path: Path, args: list[str], message: str
 ) -> None:
-    call = cli  # type: ignore[assignment]
+    call = cli
     bench: dict[str, object] = {
         "goals": [[0.1, 0.2]],
         "grid": {"box": {"low": [-1.0, -1.0], "high": [1.0, 1.0]}, "shape": [4, 4]},
@@ -337,7 +356,7 @@ def test_9_13_bad_values_stop_before_the_directory_exists(
             bench["goals"] = json.loads(value)
         (tmp_path / "b.json").write_text(json.dumps(bench))
         args = ["--set", "benchmark=b.json"]
-    _exit2(call("run", "--env", "arm3", "--out", "o", "--quiet", *args), message)  # type: ignore[operator]
+    _exit2(call("run", "--env", "arm3", "--out", "o", "--quiet", *args), message)
     assert not (tmp_path / "o").exists()
 
 
@@ -354,59 +373,59 @@ def test_9_the_same_benchmark_loads_when_valid(tmp_path: Path) -> None:
 # 10. one-line exit 2 instead of "internal error"
 
 
-def test_10_unreadable_inputs_exit_2(cli: object, tmp_path: Path) -> None:
-    call = cli  # type: ignore[assignment]
+def test_10_unreadable_inputs_exit_2(cli: Cli, tmp_path: Path) -> None:
+    call = cli
     run_args = ["run", "--env", "arm3", "--movements", "50", "--eval-every", "50", "--quiet"]
     (tmp_path / "bin.toml").write_bytes(b"\xff\xfe\x00binary\x80")
-    _exit2(call(*run_args, "-c", "bin.toml", "--out", "o"), "config: bin.toml")  # type: ignore[operator]
+    _exit2(call(*run_args, "-c", "bin.toml", "--out", "o"), "config: bin.toml")
     (tmp_path / "adir").mkdir()
-    _exit2(call(*run_args, "-c", "adir", "--out", "o"), "config: adir is a directory")  # type: ignore[operator]
+    _exit2(call(*run_args, "-c", "adir", "--out", "o"), "config: adir is a directory")
     (tmp_path / "file").write_text("x")
-    _exit2(call(*run_args, "--out", "file/sub"), "out: file/sub has", "which is a file")  # type: ignore[operator]
-    _exit2(call(*run_args, "--set", "benchmark=adir", "--out", "o"), "benchmark: adir is a dir")  # type: ignore[operator]
+    _exit2(call(*run_args, "--out", "file/sub"), "out: file/sub has", "which is a file")
+    _exit2(call(*run_args, "--set", "benchmark=adir", "--out", "o"), "benchmark: adir is a dir")
     digits = "9" * 400
-    _exit2(call(*run_args, "--set", f"seed={digits}", "--out", "o"), "seed: integer out of range")  # type: ignore[operator]
-    _exit2(call(*run_args, "--set", f"task_space_scale={digits}", "--out", "o"), "out of range")  # type: ignore[operator]
+    _exit2(call(*run_args, "--set", f"seed={digits}", "--out", "o"), "seed: integer out of range")
+    _exit2(call(*run_args, "--set", f"task_space_scale={digits}", "--out", "o"), "out of range")
     big = {"goals": [[int(digits), 0]], "grid": {"box": {"low": [0, 0], "high": [1, 1]}}}
     big["grid"]["shape"] = [2, 2]  # type: ignore[index]
     (tmp_path / "big.json").write_text(json.dumps(big))
-    _exit2(call(*run_args, "--set", "benchmark=big.json", "--out", "o"), "benchmark: big.json")  # type: ignore[operator]
+    _exit2(call(*run_args, "--set", "benchmark=big.json", "--out", "o"), "benchmark: big.json")
     if os.geteuid() != 0:  # root writes anywhere
         ro = tmp_path / "ro"
         ro.mkdir(mode=0o555)
-        _exit2(call(*run_args, "--out", "ro/run"), "out: ", "is not writable")  # type: ignore[operator]
-        _exit2(call(*run_args, "--out", "ro"), "out: ", "is not writable")  # type: ignore[operator]
+        _exit2(call(*run_args, "--out", "ro/run"), "out: ", "is not writable")
+        _exit2(call(*run_args, "--out", "ro"), "out: ", "is not writable")
     assert not (tmp_path / "o").exists()
     # a config.json without its config key
     (tmp_path / "bad").mkdir()
     (tmp_path / "bad" / "config.json").write_text('{"versions": {}}')
-    _exit2(call("show", "bad"), "run_dir: bad holds an unreadable run", "no 'config' table")  # type: ignore[operator]
-    _exit2(call(*run_args, "--out", "bad", "--resume"), "no 'config' table")  # type: ignore[operator]
+    _exit2(call("show", "bad"), "run_dir: bad holds an unreadable run", "no 'config' table")
+    _exit2(call(*run_args, "--out", "bad", "--resume"), "no 'config' table")
     # outputs that are files
-    _exit2(call("reproduce", "--out", "file", "--env", "arm3", "--quiet"), "out: file is a file")  # type: ignore[operator]
-    _exit2(call("sets", "build", "--out", "file", "--env", "arm3"), "out: file is a file")  # type: ignore[operator]
-    _exit2(call("reproduce", "--scheduler", "not a url", "--out", "s"), "scheduler: expected")  # type: ignore[operator]
+    _exit2(call("reproduce", "--out", "file", "--env", "arm3", "--quiet"), "out: file is a file")
+    _exit2(call("sets", "build", "--out", "file", "--env", "arm3"), "out: file is a file")
+    _exit2(call("reproduce", "--scheduler", "not a url", "--out", "s"), "scheduler: expected")
     assert not (tmp_path / "s").exists()
 
 
-def test_10_a_huge_csv_field_is_a_one_line_error(cli: object, tmp_path: Path) -> None:
-    call = cli  # type: ignore[assignment]
+def test_10_a_huge_csv_field_is_a_one_line_error(cli: Cli, tmp_path: Path) -> None:
+    call = cli
     (tmp_path / "demos.csv").write_text("a0,a1,a2,y0,y1\n" + "1" * 200_000 + ",0,0,0,0\n")
     args = ["run", "--env", "arm3", "--learner", "sgim-d", "--out", "o", "--quiet"]
     _exit2(
-        call(*args, "--set", "teacher.kind=file", "--set", "teacher.file=demos.csv"),  # type: ignore[operator]
+        call(*args, "--set", "teacher.kind=file", "--set", "teacher.file=demos.csv"),
         "teacher.file: cannot read demos.csv",
     )
     # evaluation.csv of a run, damaged the same way: `show` names it
     run(RunConfig.from_dict({**SMALL, "movements": 100}), tmp_path / "r")
     (tmp_path / "r" / "evaluation.csv").write_text("movement,mean_error\n" + "1" * 200_000)
-    _exit2(call("show", "r"), "evaluation.csv is damaged")  # type: ignore[operator]
+    _exit2(call("show", "r"), "evaluation.csv is damaged")
 
 
-def test_10_every_damaged_run_in_a_report_is_named(cli: object, tmp_path: Path) -> None:
+def test_10_every_damaged_run_in_a_report_is_named(cli: Cli, tmp_path: Path) -> None:
     from concurrent.futures import ThreadPoolExecutor
 
-    call = cli  # type: ignore[assignment]
+    call = cli
     p = Preset(env="arm3", learners=("random",), task_spaces=("small",), seeds=1, movements=50)
     with ThreadPoolExecutor(1) as pool:
         run_sweep(p.replace(eval_every=50, demo_every=50), tmp_path / "s", pool)
@@ -420,10 +439,10 @@ def test_10_every_damaged_run_in_a_report_is_named(cli: object, tmp_path: Path) 
         ("result.json", b"[1"),
     ]:
         (run_dir / name).write_bytes(content)
-        _exit2(call("report", "s"), "run ", "seed-0")  # type: ignore[operator]
+        _exit2(call("report", "s"), "run ", "seed-0")
         (run_dir / name).write_bytes(originals.get(name, b"{}"))
     (tmp_path / "s" / "sweep.json").write_text('{"runs": {"x": 1}}')
-    _exit2(call("report", "s"), "sweep.json is damaged")  # type: ignore[operator]
+    _exit2(call("report", "s"), "sweep.json is damaged")
 
 
 # ----------------------------------------------------------------------------------------------
@@ -448,19 +467,19 @@ def test_11_the_interrupted_hint_fits_the_command(monkeypatch: pytest.MonkeyPatc
     ],
 )
 def test_12_reproduce_validates_names_before_writing(
-    cli: object, tmp_path: Path, args: list[str], message: str
+    cli: Cli, tmp_path: Path, args: list[str], message: str
 ) -> None:
-    call = cli  # type: ignore[assignment]
-    _exit2(call("reproduce", "--out", "s", "--quiet", "--seeds", "1", *args), message)  # type: ignore[operator]
+    call = cli
+    _exit2(call("reproduce", "--out", "s", "--quiet", "--seeds", "1", *args), message)
     assert not (tmp_path / "s").exists() and not list(tmp_path.glob("**/x"))
 
 
-def test_14_messages_name_the_config_keys(cli: object, tmp_path: Path) -> None:
-    call = cli  # type: ignore[assignment]
-    _exit2(call("run", "--set", "learner_params.bogus=1", "--out", "o"), "learner_params.bogus")  # type: ignore[operator]
-    _exit2(call("run", "--set", "env_params.bogus=1", "--out", "o"), "env_params.bogus")  # type: ignore[operator]
+def test_14_messages_name_the_config_keys(cli: Cli, tmp_path: Path) -> None:
+    call = cli
+    _exit2(call("run", "--set", "learner_params.bogus=1", "--out", "o"), "learner_params.bogus")
+    _exit2(call("run", "--set", "env_params.bogus=1", "--out", "o"), "env_params.bogus")
     (tmp_path / "a.json").write_text(json.dumps([0.0] * 24))
-    err = _exit2(call("render", "--action-file", "a.json", "--out", "x.png", "--seed", "-1"))  # type: ignore[operator]
+    err = _exit2(call("render", "--action-file", "a.json", "--out", "x.png", "--seed", "-1"))
     assert err.startswith("error: seed: must be >= 0") and "action_file" not in err
 
 
@@ -478,13 +497,13 @@ def test_14_messages_name_the_config_keys(cli: object, tmp_path: Path) -> None:
     ],
 )
 def test_13_demonstration_files_are_read_strictly(
-    cli: object, tmp_path: Path, text: str, message: str
+    cli: Cli, tmp_path: Path, text: str, message: str
 ) -> None:
-    call = cli  # type: ignore[assignment]
+    call = cli
     name = "d.json" if text.startswith("[") else "d.csv"
     (tmp_path / name).write_text(text, encoding="utf-8")
     args = ["run", "--env", "arm3", "--learner", "sgim-d", "--out", "o", "--quiet"]
-    _exit2(call(*args, "--set", "teacher.kind=file", "--set", f"teacher.file={name}"), message)  # type: ignore[operator]
+    _exit2(call(*args, "--set", "teacher.kind=file", "--set", f"teacher.file={name}"), message)
 
 
 def test_13_a_bom_is_not_part_of_the_first_column(tmp_path: Path) -> None:
