@@ -264,9 +264,9 @@ def test_7_query_one_terminates_on_infinite_distances() -> None:
         mem = Memory(1, 2)
         ys = np.zeros((30, 2))
         ys[:, 0] = np.arange(30) * 1e160  # squared distances overflow to inf
-        mem.add(np.arange(30.0)[:, None], ys)
-        assert mem._oindex.tree_end > 0
         with np.errstate(over="ignore"):  # recursed without end before (RecursionError)
+            mem.add(np.arange(30.0)[:, None], ys)
+            assert mem._oindex.tree_end > 0
             dist, idx = mem.nearest_outcomes(np.array([-1e200, 0.0]), 5)
     assert idx.size == 5 and np.all((idx >= 0) & (idx < 30))
     assert np.all(np.isinf(dist))  # meaningless, hence refused at validation (test above)

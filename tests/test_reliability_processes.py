@@ -22,8 +22,8 @@ def _sgim(*args: str) -> list[str]:
 
 def test_two_runs_into_one_directory_exactly_one_runs(tmp_path: Path) -> None:
     a = ["run", "--env", "arm", "--learner", "sagg-riac", "--movements", "3000"]
-    b = ["run", "--env", "arm", "--learner", "random", "--movements", "1000"]
-    common = ["--out", "r", "--quiet", "--eval-every", "300"]
+    b = ["run", "--env", "arm", "--learner", "random", "--movements", "20000"]
+    common = ["--out", "r", "--quiet", "--eval-every", "500"]  # each runs for a few seconds
     procs = [
         subprocess.Popen(
             _sgim(*args, *common, "--seed", str(seed)),
@@ -42,7 +42,7 @@ def test_two_runs_into_one_directory_exactly_one_runs(tmp_path: Path) -> None:
     assert ".run.lock is held by another sgim run" in err and "Traceback" not in err, err
     assert len(err.strip().splitlines()) == 1
     config = json.loads((tmp_path / "r" / "config.json").read_text())["config"]
-    movements = (3000, 1000)[winner]
+    movements = (3000, 20000)[winner]
     assert config["movements"] == movements and config["seed"] == (1, 2)[winner]
     with np.load(tmp_path / "r" / "trace.npz") as t:
         assert t["actions"].shape[0] == movements
