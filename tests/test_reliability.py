@@ -441,6 +441,8 @@ def test_10_every_damaged_run_in_a_report_is_named(cli: Cli, tmp_path: Path) -> 
         (run_dir / name).write_bytes(content)
         _exit2(call("report", "s"), "run ", "seed-0")
         (run_dir / name).write_bytes(originals.get(name, b"{}"))
+    (tmp_path / "s" / "benchmark.json").write_text('{"goals": [["1", 0]]}')
+    _exit2(call("report", "s"), "benchmark.json is damaged")
     (tmp_path / "s" / "sweep.json").write_text('{"runs": {"x": 1}}')
     _exit2(call("report", "s"), "sweep.json is damaged")
 

@@ -200,6 +200,7 @@ SETTINGS = settings(
                     "--env",
                     "--learner",
                     "--task-space",
+                    "--config",
                 ]
             ),
             st.one_of(st.sampled_from(ODD_TEXT), NUMBERS.map(_as_text)),
@@ -239,6 +240,7 @@ def test_run_config_parsing_never_fails_internally(
                     "--task-spaces",
                     "--scheduler",
                     "--preset",
+                    "--config",
                 ]
             ),
             st.one_of(st.sampled_from(ODD_TEXT), NUMBERS.map(_as_text)),
