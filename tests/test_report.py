@@ -270,11 +270,11 @@ def test_summary_csv_has_one_row_per_run(sweep: Path) -> None:
     rep = build_report(sweep, figures=False)
     with rep.summary_path.open() as fh:
         rows = list(csv.DictReader(fh))
-    assert tuple(rows[0]) == SUMMARY_COLUMNS and len(rows) == 16
+    assert tuple(rows[0]) == SUMMARY_COLUMNS and len(rows) == 20
     assert [r["condition"] for r in rows[:4]] == ["random-small"] * 2 + ["random-large"] * 2
     done = [r for r in rows if r["status"] == "done"]
     failed = [r for r in rows if r["status"] == "failed"]
-    assert len(done) == 12 and {r["learner"] for r in failed} == {"demos-only"}
+    assert len(done) == 16 and {r["learner"] for r in failed} == {"demos-only"}
     r = next(r for r in done if r["condition"] == "sgim-d-large" and r["seed_index"] == "1")
     run = next(x for x in load_runs(sweep) if x.condition == "sgim-d-large" and x.seed_index == 1)
     assert float(r["final_mean_error"]) == pytest.approx(run.final_error, rel=1e-5)
@@ -296,7 +296,7 @@ def test_report_is_rebuilt_from_saved_runs_only(sweep: Path, tmp_path: Path) -> 
     assert [c["verdict"] for c in json.loads(rep.claims_path.read_text())] == [
         c["verdict"] for c in first
     ]
-    assert len(rep.rows) == 12
+    assert len(rep.rows) == 16
 
 
 def test_report_of_nothing_is_an_error(tmp_path: Path) -> None:
