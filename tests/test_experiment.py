@@ -9,12 +9,15 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
 
+from sgim.budget import exact_replays, replay_share
 from sgim.config import ConfigError
 from sgim.experiment import RunConfig, run
+from sgim.learners.sagg_riac import PAPER_LOW_LEVEL
 
 SMALL = {"env": "arm3", "movements": 600, "eval_every": 200, "seed": 3}
 
@@ -61,10 +64,20 @@ class Interrupt(Exception):
     pass
 
 
-@pytest.mark.parametrize("learner", ["sagg-riac", "random"])
-def test_resume_equals_uninterrupted(tmp_path: Path, learner: str) -> None:
-    whole = _run(tmp_path, "whole", learner=learner)
-    cfg = RunConfig.from_dict({**SMALL, "learner": learner})
+@pytest.mark.parametrize(
+    ("learner", "params"),
+    [
+        ("sagg-riac", {}),
+        ("sagg-riac", PAPER_LOW_LEVEL),
+        ("sagg-riac", {"inverse": {"kind": "nearest"}}),
+        ("sagg-riac", {"inverse": {"kind": "reliability"}}),
+        ("goal-random", {}),
+        ("random", {}),
+    ],
+)
+def test_resume_equals_uninterrupted(tmp_path: Path, learner: str, params: dict[str, Any]) -> None:
+    whole = _run(tmp_path, "whole", learner=learner, learner_params=params)
+    cfg = RunConfig.from_dict({**SMALL, "learner": learner, "learner_params": params})
 
     def stop_after_300(done: int, total: int, ev: object) -> None:
         if done >= 300:
@@ -207,27 +220,38 @@ def test_cli_run_show_and_toml(tmp_path: Path) -> None:
     assert _cli("show", "nowhere", cwd=tmp_path).returncode == 2
 
 
-def _final_error(tmp: Path, learner: str, seed: int) -> float:
+def _classic_50(tmp: Path, learner: str, seed: int, **params: Any) -> tuple[float, Path]:
     cfg = RunConfig.from_dict(
         {
-            "env": "arm50",
+            "env": "arm50-classic",  # task space [-2, 2]^2: 4x the reachable area
             "learner": learner,
-            "movements": 3000,
-            "eval_every": 3000,
+            "learner_params": params,
+            "movements": 2000,
+            "eval_every": 2000,
             "seed": seed,
-            "task_space_scale": 2.0,  # the goal box is 4x the reachable area
         }
     )
-    return float(run(cfg, tmp / f"{learner}-{seed}")["final"]["mean_error"])
+    out = tmp / f"{learner}-{seed}-{len(params)}"
+    return float(run(cfg, out)["final"]["mean_error"]), out
 
 
-def test_sagg_riac_beats_random_on_the_50_joint_arm(tmp_path: Path) -> None:
-    seeds = range(5)
-    sagg = np.array([_final_error(tmp_path, "sagg-riac", s) for s in seeds])
-    rand = np.array([_final_error(tmp_path, "random", s) for s in seeds])
-    # measured: SAGG-RIAC 0.060 against random 0.070 on average, better on 4 of 5 seeds
-    assert sagg.mean() < 0.9 * rand.mean(), (sagg, rand)
-    assert np.sum(sagg < rand) >= 4, (sagg, rand)
+def test_sagg_riac_learns_on_the_classic_50_joint_arm(tmp_path: Path) -> None:
+    """The learning issue's check: 2000 movements, 3 seeds. Measured: SAGG-RIAC 0.050,
+    goal-random 0.053, random babbling 0.126 (mean error on the 100 reachable test goals)."""
+    seeds = range(3)
+    runs = {lr: [_classic_50(tmp_path, lr, s) for s in seeds] for lr in LEARNING_ORDER}
+    err = {lr: np.array([e for e, _ in rs]) for lr, rs in runs.items()}
+    assert err["sagg-riac"].mean() <= 0.6 * err["random"].mean(), err
+    assert err["sagg-riac"].mean() < err["goal-random"].mean() < err["random"].mean(), err
+    # the default low level explores locally: (almost) no movement replays a stored action
+    for _, out in runs["sagg-riac"]:
+        with np.load(out / "trace.npz") as t:
+            replays = exact_replays(t["actions"])
+            assert replay_share(t["strategy"], replays) < 0.05
+        assert json.loads((out / "result.json").read_text())["budget"]["exact_replays"] < 0.05
+
+
+LEARNING_ORDER = ("random", "goal-random", "sagg-riac")
 
 
 @pytest.mark.parametrize("learner", ["random", "sagg-riac", "sgim-d", "demos-only"])

@@ -169,6 +169,19 @@ def show_command(
         except (TypeError, ValueError, AttributeError):
             times = "unreadable"
         console.print("time (s): " + times, highlight=False)
+        b = data["result"].get("budget")
+        if isinstance(b, dict):
+            try:
+                used = ", ".join(
+                    f"{escape(str(k))} {float(v):.1%}" for k, v in b.items() if k != "exact_replays"
+                )
+                console.print(
+                    f"budget: {used}; exact replays {float(b['exact_replays']):.1%} "
+                    "of inverse-model movements",
+                    highlight=False,
+                )
+            except (TypeError, ValueError, KeyError):
+                console.print("budget: unreadable", highlight=False)
 
 
 @app.command("render")

@@ -8,8 +8,9 @@ The run directory holds
   status, plus the demonstrations received (written at the end);
 - ``checkpoint.npz``: the whole state after the last evaluation; ``run(..., resume=True)``
   continues from it and ends byte-identical to an uninterrupted run;
-- ``result.json``: written last; its presence (with a readable ``trace.npz`` of the right
-  length) marks the run complete.
+- ``result.json``: written last (final evaluation, timing, inputs, and ``budget``: the share of
+  movements per strategy and of exact replays, ``sgim.budget``); its presence (with a readable
+  ``trace.npz`` of the right length) marks the run complete.
 
 One process at a time works in a run directory: ``run`` holds an exclusive lock on
 ``.run.lock`` inside it (``sgim.io.hold_lock``). ``config.json``, the checkpoint and
@@ -36,6 +37,7 @@ import numpy as np
 from threadpoolctl import threadpool_limits
 
 from sgim import __version__
+from sgim.budget import budget
 from sgim.config import ConfigError, build_dataclass, check_finite, dataclass_to_dict
 from sgim.envs import Environment, Status, make_env
 from sgim.evaluation import EVALUATION_COLUMNS, Evaluation, evaluate
@@ -534,12 +536,14 @@ def _loop(
         evaluate_now()
     wall = time.perf_counter() - started
     t0 = time.perf_counter()
-    atomic_savez(out_dir / TRACE_FILE, trace.arrays())
+    arrays = trace.arrays()
+    atomic_savez(out_dir / TRACE_FILE, arrays)
     timing.io += time.perf_counter() - t0
     final = evaluations[-1]
     result_record: dict[str, Any] = {
         "movements": config.movements,
         "final": final.row(),
+        "budget": budget(arrays),
         "timing_s": vars(timing) | {"wall_this_session": wall},
         "inputs": inputs,
     }

@@ -54,6 +54,7 @@ from sgim.sweep import (
     load_runs,
     read_sweep_file,
 )
+from sgim.types import STRATEGY_NAMES
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -67,6 +68,8 @@ FIGURES_DIR = "figures"
 REPORT_SEED = 20110824
 #: parts of a run's time in ``result.json`` ``timing_s``
 TIME_PARTS = ("environment", "learner", "evaluation", "io")
+#: ``result.json`` ``budget`` entries in the summary (``sgim.budget``)
+BUDGET_COLUMNS = (*(f"share_{n}" for n in STRATEGY_NAMES.values()), "exact_replays")
 SUMMARY_COLUMNS = (
     "condition",
     "learner",
@@ -84,6 +87,7 @@ SUMMARY_COLUMNS = (
     "learner_s",
     "evaluation_s",
     "io_s",
+    *BUDGET_COLUMNS,
     "error",
 )
 
@@ -195,6 +199,9 @@ def summary_rows(runs: Sequence[RunRecord], sweep: dict[str, Any] | None) -> lis
         if r.result is not None:
             t = run_time(r.result)
             row.update({f"{k}_s": v for k, v in t.items()})
+            b = r.result.get("budget") or {}
+            row.update({c: float(b[c.removeprefix("share_")]) for c in BUDGET_COLUMNS if
+                        c.removeprefix("share_") in b})
     return [rows[k] for k in sorted(rows, key=_row_order(rows))]
 
 
@@ -416,6 +423,24 @@ def _claims_html(claims: Sequence[Claim]) -> str:
     return head + "".join(rows) + "</table>" + "<h3>Tests</h3>" + detail
 
 
+def _budget_html(rows: Sequence[dict[str, Any]]) -> str:
+    """Mean share of movements per strategy, and of exact replays, per condition."""
+    by: dict[str, list[dict[str, Any]]] = {}
+    for r in rows:
+        if r.get("status") == "done" and "exact_replays" in r:
+            by.setdefault(r["condition"], []).append(r)
+    table = [
+        (cond, len(rs), *(f"{np.mean([r.get(c, 0.0) for r in rs]):.1%}" for c in BUDGET_COLUMNS))
+        for cond, rs in by.items()
+    ]
+    head = ["condition", "runs", *STRATEGY_NAMES.values(), "exact replays"]
+    note = (
+        "<p>Share of movements per strategy; exact replays: share of the inverse-model "
+        "movements (exploit, local) whose action repeats an earlier one bit for bit.</p>"
+    )
+    return note + _table(head, table)
+
+
 def _timing_html(runs: Sequence[RunRecord], sweep: dict[str, Any] | None) -> str:
     rows = []
     total = dict.fromkeys((*TIME_PARTS, "compute"), 0.0)
@@ -516,6 +541,7 @@ def render_html(
             f"<figcaption><b>{name}</b>: {_e(CAPTIONS.get(name, ''))}</figcaption></figure>"
         )
     parts.append("<h2>Where the time went</h2>" + _timing_html(runs, sweep))
+    parts.append("<h2>Where the budget went</h2>" + _budget_html(rows))
     bad = [r for r in rows if r.get("status") != "done"]
     if bad:
         parts.append("<h2>Runs not complete</h2>")

@@ -1,0 +1,166 @@
+"""The low levels (``sgim.lowlevel``) and inverse models (``sgim.inverse``) on hand-made cases."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from sgim.budget import exact_replays, replay_share, shares
+from sgim.inverse import InverseModel
+from sgim.lowlevel import LocalParams, exploration_probability, reach
+from sgim.memory import Memory
+from sgim.spaces import Box
+from sgim.types import Strategy
+
+W = np.array([[1.0, 0.5, -0.2], [0.0, 1.0, 0.3]])  # a linear "arm": y = W a + c
+C = np.array([0.1, -0.2])
+
+
+def _linear_memory(n: int = 40, spread: float = 0.2, seed: int = 0) -> Memory:
+    rng = np.random.default_rng(seed)
+    a = rng.uniform(-spread, spread, (n, 3))
+    mem = InverseModel().new_memory(3, 2)
+    mem.add(a, a @ W.T + C)
+    return mem
+
+
+def test_local_sigma_formula() -> None:
+    p = LocalParams(sigma_max=0.3, sigma_min=0.03, distance_scale=0.1)
+    assert p.sigma(0.0) == 0.03  # next to a known outcome: the floor
+    assert p.sigma(0.05) == pytest.approx(0.15)  # sigma_max * d / distance_scale
+    assert p.sigma(0.5) == 0.3  # far: capped
+    with pytest.raises(ValueError, match="sigma_min"):
+        LocalParams(sigma_min=0.5, sigma_max=0.3)
+    with pytest.raises(ValueError, match="p_random"):
+        LocalParams(p_random=1.5)
+
+
+def test_local_linear_reaches_a_goal_of_a_linear_map_exactly() -> None:
+    mem = _linear_memory()
+    goal = np.array([0.15, -0.1])
+    a = InverseModel(k_local=10, ridge=1e-9, damping=1e-9).infer(mem, goal, Box.cube(3))
+    np.testing.assert_allclose(W @ a + C, goal, atol=1e-6)
+    # a plain nearest neighbour only replays the closest stored action
+    nn = InverseModel(kind="nearest").infer(mem, goal, Box.cube(3))
+    d, i = mem.nearest_outcomes(goal, 1)
+    np.testing.assert_array_equal(nn, mem.actions[i[0]])
+    assert np.linalg.norm(W @ nn + C - goal) == pytest.approx(d[0])
+
+
+def test_local_linear_step_is_limited_to_the_neighbourhood() -> None:
+    mem = _linear_memory(spread=0.01)
+    goal = np.array([0.9, 0.6])  # far outside the data: at most one neighbourhood radius away
+    model = InverseModel(k_local=10, step_limit=1.0)
+    a = model.infer(mem, goal, Box.cube(3))
+    i0 = mem.nearest_outcomes(goal, 1)[1][0]
+    hood = mem.action_neighbourhoods(np.array([i0]), 10)[0][0]
+    radius = np.max(np.linalg.norm(mem.actions[hood] - mem.actions[i0], axis=1))
+    assert np.linalg.norm(a - mem.actions[i0]) == pytest.approx(radius)
+    # and the step points toward the goal
+    assert np.linalg.norm(W @ a + C - goal) < np.linalg.norm(mem.outcomes[i0] - goal)
+
+
+def test_reliability_ignores_copies_of_one_action_when_distinct() -> None:
+    mem = Memory(2, 2, neighbourhood_k=None)
+    copy = np.array([[0.0, 0.0]])
+    mem.add(np.repeat(copy, 5, axis=0), np.array([[0.0, 0.0]] * 5))
+    mem.add(np.array([[0.1, 0.0], [0.0, 0.1]]), np.array([[0.2, 0.0], [0.0, 0.2]]))
+    goal = np.array([0.05, 0.05])
+    literal = InverseModel(kind="reliability", distinct=False, k_max=5)
+    # read literally, K_best is five copies of one action: the answer is a replay
+    np.testing.assert_array_equal(literal.infer(mem, goal, Box.cube(2)), [0.0, 0.0])
+    fixed = InverseModel(kind="reliability", distinct=True, k_max=3, sigma=1.0)
+    a = fixed.infer(mem, goal, Box.cube(2))
+    assert a[0] > 0 and a[1] > 0  # interpolates toward the two distinct neighbours
+
+
+def test_local_reach_is_the_perturbed_inverse_action() -> None:
+    mem = _linear_memory()
+    goal = np.array([0.15, -0.1])
+    inv = InverseModel()
+    local = LocalParams(p_random=0.0, sigma_max=0.3, sigma_min=0.03, distance_scale=0.1)
+    motor = Box.cube(3)
+    a, strategy = reach(
+        "local",
+        memory=mem,
+        goal=goal,
+        inverse=inv,
+        motor_space=motor,
+        rest_outcome=np.zeros(2),
+        rng=np.random.default_rng(7),
+        local=local,
+        explore_scale=1.0,
+    )
+    rng = np.random.default_rng(7)
+    rng.random()  # the draw that decided against a random action
+    d_c = float(mem.nearest_outcomes(goal, 1)[0][0])
+    expected = inv.infer(mem, goal, motor) + local.sigma(d_c) * rng.standard_normal(3)
+    np.testing.assert_array_equal(a, np.clip(expected, -1, 1))
+    assert strategy == Strategy.LOCAL
+
+
+def test_local_reach_takes_random_actions_at_rate_p_random() -> None:
+    mem = _linear_memory()
+    rng = np.random.default_rng(0)
+    kinds = [
+        reach(
+            "local",
+            memory=mem,
+            goal=np.array([0.1, 0.0]),
+            inverse=InverseModel(),
+            motor_space=Box.cube(3),
+            rest_outcome=np.zeros(2),
+            rng=rng,
+            local=LocalParams(p_random=0.2),
+            explore_scale=1.0,
+        )[1]
+        for _ in range(2000)
+    ]
+    share = np.mean([k == Strategy.EXPLORE for k in kinds])
+    assert abs(share - 0.2) < 3 * np.sqrt(0.2 * 0.8 / 2000)  # binomial, 3 sd
+
+
+def test_paper_reach_explores_with_the_papers_probability() -> None:
+    mem = Memory(1, 2, neighbourhood_k=None)
+    mem.add(np.array([[0.0]]), np.array([[1.0, 0.0]]))
+    rest = np.array([0.0, 0.0])
+    # D(y_c, y_g) = 1, D(y_g, y_org) = 2: p = min(1, 0.5 * explore_scale)
+    goal = np.array([2.0, 0.0])
+    assert exploration_probability(mem, goal, rest, 1.0) == 0.5
+    assert exploration_probability(mem, goal, rest, 4.0) == 1.0
+    rng = np.random.default_rng(1)
+    kinds = [
+        reach(
+            "paper",
+            memory=mem,
+            goal=goal,
+            inverse=InverseModel(kind="nearest"),
+            motor_space=Box.cube(1),
+            rest_outcome=rest,
+            rng=rng,
+            local=LocalParams(),
+            explore_scale=1.0,
+        )
+        for _ in range(2000)
+    ]
+    explore = np.mean([s == Strategy.EXPLORE for _, s in kinds])
+    assert abs(explore - 0.5) < 3 * np.sqrt(0.25 / 2000)
+    assert all(a[0] == 0.0 for a, s in kinds if s == Strategy.EXPLOIT)  # the stored action
+
+
+def test_budget_shares_and_exact_replays() -> None:
+    s = np.array([Strategy.LOCAL, Strategy.LOCAL, Strategy.EXPLORE, Strategy.EXPLOIT])
+    sh = shares(s)
+    assert sh["local"] == 0.5 and sh["explore"] == 0.25 and sh["exploit"] == 0.25
+    assert sh["imitate"] == 0.0 and sum(sh.values()) == 1.0
+    a = np.array([[0.0, 1.0], [1.0, 1.0], [2.0, 0.0], [0.0, 1.0]])
+    rep = exact_replays(a)
+    assert rep.tolist() == [False, False, False, True]
+    # a demonstration received at movement 1 makes movement 1's identical action a replay
+    assert exact_replays(a, np.array([[1.0, 1.0]]), np.array([1])).tolist() == [
+        False,
+        True,
+        False,
+        True,
+    ]
+    assert replay_share(s, rep) == pytest.approx(1 / 3)  # 3 inverse-model movements, 1 replay
