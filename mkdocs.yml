@@ -39,6 +39,8 @@ plugins:
         python:
           paths: [src]
           options:
+            extensions:
+              - tools/griffe_comments.py:SphinxComments
             docstring_style: google
             show_source: false
             show_root_heading: true
