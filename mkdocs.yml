@@ -55,3 +55,4 @@ markdown_extensions:
   - toc:
       permalink: true
   - admonition
+  - attr_list
