@@ -172,3 +172,41 @@ def test_doc_block_runs(block: Block, tmp_path: Path, monkeypatch: pytest.Monkey
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
     exec(compiled, {"__name__": "__main__"})
+
+
+def _resolve(dotted: str) -> object:
+    """The object at ``dotted`` (``pkg.module.Name.attr``): the longest importable module prefix,
+    then attributes."""
+    parts = dotted.split(".")
+    for i in range(len(parts), 0, -1):
+        try:
+            obj: object = importlib.import_module(".".join(parts[:i]))
+        except ModuleNotFoundError:
+            continue
+        for name in parts[i:]:
+            obj = getattr(obj, name)
+        return obj
+    raise ModuleNotFoundError(dotted)
+
+
+def test_api_reference_targets_exist() -> None:
+    """Every ``::: target`` of docs/api resolves, so the reference cannot point at moved code
+    (``mkdocs build --strict`` in CI checks the same, with the docs extra installed)."""
+    targets = [
+        (page.name, t)
+        for page in sorted((ROOT / "docs" / "api").glob("*.md"))
+        for t in re.findall(r"^::: (\S+)", page.read_text(), re.M)
+    ]
+    assert len(targets) >= 40
+    for page, target in targets:
+        try:
+            _resolve(target)
+        except (ImportError, AttributeError) as exc:
+            pytest.fail(f"docs/api/{page}: ::: {target} does not resolve ({exc})")
+
+
+def test_every_docs_page_is_in_the_site_nav() -> None:
+    nav = (ROOT / "mkdocs.yml").read_text()
+    for page in sorted((ROOT / "docs").rglob("*.md")):
+        rel = page.relative_to(ROOT / "docs").as_posix()
+        assert f": {rel}" in nav, f"docs/{rel} is not in mkdocs.yml's nav"
