@@ -13,7 +13,7 @@ import numpy as np
 
 from sgim.envs import Outcomes, check_actions
 from sgim.evaluation import benchmark_errors
-from sgim.learners import SaggRiac
+from sgim.learners import LearnerContext, make_learner
 from sgim.spaces import Box
 
 
@@ -38,26 +38,28 @@ class Catapult:
 
 
 budget = int(os.environ.get("SGIM_EXAMPLE_BUDGET", "3000"))
-out = Path(os.environ.get("SGIM_EXAMPLE_OUT", "."))
-env, env_rng, eval_rng = Catapult(), np.random.default_rng(1), np.random.default_rng(2)
-test_goals = env.execute(env.motor_space.sample(np.random.default_rng(3), 200), eval_rng).outcomes
-learner = SaggRiac(
-    motor_space=env.motor_space,
-    task_space=env.outcome_space,
-    rest_outcome=env.rest_outcome,
-    rng=np.random.default_rng(0),
-)
-checkpoints, errors = np.linspace(0, budget, 11).astype(int), []
-for steps in np.diff(checkpoints, prepend=0):
-    for _ in range(steps):
-        proposal = learner.ask()
-        learner.tell(proposal, env.execute(proposal.actions, env_rng))
-    errors.append(benchmark_errors(learner, env, test_goals, eval_rng)[0].mean())  # exploit only
-print("movements  mean error")
-for t, e in zip(checkpoints, errors, strict=True):
-    print(f"{t:9d}  {e:.4f}")
+out, rng, env = Path(os.environ.get("SGIM_EXAMPLE_OUT", ".")), np.random.default_rng, Catapult()
+test_goals = env.execute(env.motor_space.sample(rng(3), 200), rng(4)).outcomes
+checkpoints, errors = np.linspace(0, budget, 11).astype(int), np.zeros((11, 2))
+settings = {  # learner_params: sgim's defaults; the paper's low level (§5.2) read literally
+    "default": {},
+    "paper": {"low_level": "paper", "inverse": {"kind": "reliability", "distinct": False}},
+}
+for j, learner_params in enumerate(settings.values()):
+    context = LearnerContext(env.motor_space, env.outcome_space, env.rest_outcome, rng(0))
+    learner = make_learner("sagg-riac", context, learner_params)
+    env_rng, eval_rng = rng(1), rng(2)
+    for i, steps in enumerate(np.diff(checkpoints, prepend=0)):
+        for _ in range(steps):
+            proposal = learner.ask()
+            learner.tell(proposal, env.execute(proposal.actions, env_rng))
+        errors[i, j] = benchmark_errors(learner, env, test_goals, eval_rng)[0].mean()  # exploit
+print("movements   default     paper   (mean error on 200 test goals)")
+for t, (e_default, e_paper) in zip(checkpoints, errors, strict=True):
+    print(f"{t:9d}  {e_default:8.4f}  {e_paper:8.4f}")
 fig, ax = plt.subplots(figsize=(5, 3.5))
-ax.plot(checkpoints, errors, marker="o")
+ax.plot(checkpoints, errors, marker="o", label=list(settings))
 ax.set(xlabel="movements", ylabel="mean error on 200 test goals", title="SAGG-RIAC on Catapult")
+ax.legend()
 fig.tight_layout()
 fig.savefig(out / "custom_env_error.png", dpi=100)

@@ -45,9 +45,10 @@ def _table(stdout: str, first: str) -> list[list[str]]:
 
 
 def _check_custom_env(out: Path, stdout: str) -> None:
-    errors = [float(r[1]) for r in _table(stdout, "movements")]
-    assert len(errors) == 11
-    assert errors[-1] < 0.6 * errors[0]  # SAGG-RIAC learns the catapult
+    rows = _table(stdout, "movements")
+    assert len(rows) == 11
+    for j in (1, 2):  # SAGG-RIAC learns the catapult with either low level
+        assert float(rows[-1][j]) < 0.6 * float(rows[0][j])
 
 
 def _check_file_teacher(out: Path, stdout: str) -> None:
