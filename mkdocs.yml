@@ -17,6 +17,7 @@ nav:
   - User guide:
       - One run: runs.md
       - Competence and interest: interest_model.md
+      - The low level: low_level.md
       - Memory and inverse model: inverse_model.md
       - SGIM-D, teachers and sets: sgim_d.md
       - The fishing rod: fishing.md
