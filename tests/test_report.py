@@ -148,13 +148,15 @@ def _paper_like(root: Path, *, good: bool) -> None:
     iso = np.array([-0.6, -0.4])
     err = {
         ("sagg-riac", "small"): 0.20,
-        ("sagg-riac", "large"): 0.40,
+        ("sagg-riac", "large"): 0.27,
+        ("goal-random", "small"): 0.25,
+        ("goal-random", "large"): 0.33,
         ("sgim-d", "small"): 0.10 if good else 0.25,
         ("sgim-d", "large"): 0.12 if good else 0.5,
         ("demos-only", "small"): 0.30,
         ("demos-only", "large"): 0.30,
         ("random", "small"): 0.3,
-        ("random", "large"): 0.3,
+        ("random", "large"): 0.4,
     }
     for (learner, space), e in err.items():
         for k in range(4):
@@ -165,7 +167,7 @@ def _paper_like(root: Path, *, good: bool) -> None:
             if learner == "sgim-d" and good:
                 y[:60] = iso + g.normal(0, 0.02, (60, 2))
             goals = None
-            if learner in ("sagg-riac", "sgim-d"):
+            if learner in ("sagg-riac", "sgim-d", "goal-random"):
                 goals = g.uniform(-20, 20, (500, 2))
                 if learner == "sgim-d" and good:
                     goals[:400] = g.uniform(-0.5, 0.5, (400, 2))
@@ -186,10 +188,11 @@ def _paper_like(root: Path, *, good: bool) -> None:
 def test_every_claim_holds_on_paper_like_runs(tmp_path: Path) -> None:
     _paper_like(tmp_path, good=True)
     claims = evaluate_claims(load_runs(tmp_path), _bench(), rng())
-    assert [c.id for c in claims] == ["C1", "C2", "C3", "C4", "C5", "C6"]
+    assert [c.id for c in claims] == ["C1", "C2", "C3", "C4", "C5", "C6", "L1"]
     assert {c.id: c.verdict for c in claims} == dict.fromkeys(
-        ["C1", "C2", "C3", "C4", "C5", "C6"], "held"
+        ["C1", "C2", "C3", "C4", "C5", "C6", "L1"], "held"
     ), [c.summary for c in claims]
+    assert len(claims[6].tests) == 4  # two comparisons in each task space
     c1, c3 = claims[0], claims[2]
     assert np.hypot(c1.numbers["peak_x"] - 0.5, c1.numbers["peak_y"]) < 0.2
     assert c1.numbers["ratio"] > 2
@@ -202,6 +205,15 @@ def test_claims_fail_when_the_data_say_so(tmp_path: Path) -> None:
     claims = {c.id: c for c in evaluate_claims(load_runs(tmp_path), _bench(), rng())}
     for cid in ("C3", "C4", "C5", "C6"):
         assert claims[cid].verdict == "not held", claims[cid].summary
+    # L1 fails when random goals do as well as curiosity
+    for k in range(4):
+        for space in ("small", "large"):
+            y = np.random.default_rng(k).uniform(-0.7, 0.7, (500, 2))
+            _fake_run(tmp_path / "l1", "sagg-riac", space, k, error=0.3, outcomes=y)
+            _fake_run(tmp_path / "l1", "goal-random", space, k, error=0.2 + 0.01 * k, outcomes=y)
+            _fake_run(tmp_path / "l1", "random", space, k, error=0.5 + 0.01 * k, outcomes=y)
+    l1 = {c.id: c for c in evaluate_claims(load_runs(tmp_path / "l1"), _bench(), rng())}["L1"]
+    assert l1.verdict == "not held" and l1.tests[0].p_value > 0.5
     assert claims["C4"].tests[0].p_value > 0.5  # SGIM-D worse than SAGG-RIAC
     # C1 with uniform random outcomes: no natural outcome
     g = np.random.default_rng(9)
@@ -217,7 +229,7 @@ def test_claims_without_their_conditions_are_not_tested(tmp_path: Path) -> None:
     for k in range(2):
         _fake_run(tmp_path, "random", "small", k, error=0.3, outcomes=g.normal(0, 0.1, (50, 2)))
     claims = evaluate_claims(load_runs(tmp_path), _bench(), rng(), StatsOptions(n_boot=200))
-    assert [c.verdict for c in claims][1:] == ["not tested"] * 5
+    assert [c.verdict for c in claims][1:] == ["not tested"] * 6
     assert "sagg-riac-small" in claims[1].summary
 
 

@@ -5,7 +5,7 @@
 and writes
 
 - ``report.html``: figures F1-F4 embedded as base64 PNG (also written to ``figures/F*.png``),
-  per-condition results, the claims C1-C6
+  per-condition results, the claims C1-C6 and L1 (the goal-random ablation)
   with verdicts and test numbers (``sgim.stats``), where the time went (each run's
   ``result.json`` ``timing_s``: environment, learner, evaluation, io), failed runs, the preset;
 - ``summary.csv``: one row per run (condition, seed, status, final errors, coverage, times);

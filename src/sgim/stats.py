@@ -62,6 +62,8 @@ CLAIMS: dict[str, str] = {
     "C5": "error grows with the task space size, and SGIM-D's advantage over SAGG-RIAC is larger "
     "in the large space",
     "C6": "large task space: SGIM-D's goals concentrate in the reachable space, SAGG-RIAC's do not",
+    # beyond the paper: what goal babbling and curiosity add (the goal-random ablation)
+    "L1": "SAGG-RIAC error < goal-random error < random babbling error, in each task space",
 }
 
 
@@ -634,6 +636,43 @@ def claim_c4(g: _Groups) -> Claim:
     return Claim("C4", CLAIMS["C4"], _verdict(ok), summary, (t1, t2))
 
 
+def claim_l1(g: _Groups) -> Claim:
+    """L1: one-sided Welch tests of the final errors, SAGG-RIAC < goal-random and goal-random <
+    random, in each task space that has all three (random ignores the task space: its small-space
+    runs stand for both when it has no large-space runs)."""
+    opt, rng = g.opt, g.rng
+    tests: list[Comparison] = []
+    parts = []
+    for space in ("small", "large"):
+        rnd_space = space if g.get("random", space) else "small"
+        need = (("sagg-riac", space), ("goal-random", space), ("random", rnd_space))
+        if g.missing(*need):
+            continue
+        sr, gr = _errors(g.get("sagg-riac", space)), _errors(g.get("goal-random", space))
+        rnd = _errors(g.get("random", rnd_space))
+        for a, b, what in ((sr, gr, "SAGG-RIAC < goal-random"), (gr, rnd, "goal-random < random")):
+            tests.append(
+                welch(
+                    a,
+                    b,
+                    alternative="less",
+                    rng=rng,
+                    n_boot=opt.n_boot,
+                    description=f"final error: {what} ({space})",
+                )
+            )
+        t1, t2 = tests[-2], tests[-1]
+        parts.append(
+            f"{space}: SAGG-RIAC {_fmt(t1.mean_a)}, goal-random {_fmt(t1.mean_b)} ({_p(t1)}), "
+            f"random {_fmt(t2.mean_b)} ({_p(t2)})"
+        )
+    if not tests:
+        need_small = (("sagg-riac", "small"), ("goal-random", "small"), ("random", "small"))
+        return _not_tested("L1", g.missing(*need_small))
+    ok = all(t.significant(opt.alpha) for t in tests)
+    return Claim("L1", CLAIMS["L1"], _verdict(ok), "; ".join(parts), tuple(tests))
+
+
 def claim_c5(g: _Groups) -> Claim:
     opt, rng = g.opt, g.rng
     needs = [(lr, ts) for lr in ("sagg-riac", "sgim-d") for ts in ("small", "large")]
@@ -732,13 +771,14 @@ def evaluate_claims(
     *,
     teaching: TeachingSet | None = None,
 ) -> list[Claim]:
-    """C1-C6 from the complete runs (module docstring); bootstrap draws come from ``rng``.
+    """C1-C6 and L1 from the complete runs (module docstring); bootstrap draws come from ``rng``.
 
     ``teaching``: the teaching set the scripted teacher used (C3's candidate regions and radius);
     without it the demonstrations recorded in the teaching runs' traces are used.
     """
     g = _Groups(runs, benchmark, options or StatsOptions(), rng, teaching)
-    return [f(g) for f in (claim_c1, claim_c2, claim_c3, claim_c4, claim_c5, claim_c6)]
+    claims = (claim_c1, claim_c2, claim_c3, claim_c4, claim_c5, claim_c6, claim_l1)
+    return [f(g) for f in claims]
 
 
 def summarise_conditions(runs: Sequence[RunRecord]) -> list[ConditionSummary]:
