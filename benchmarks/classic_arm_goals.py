@@ -19,7 +19,7 @@ import numpy as np
 from sgim.envs import PlanarArm, make_env
 from sgim.envs.arm import reachable_goals
 from sgim.io import atomic_write_json
-from sgim.sets import BENCHMARK_GRID, BenchmarkSet, GridCells
+from sgim.sets.data import BENCHMARK_GRID, BenchmarkSet, GridCells
 from sgim.spaces import Box
 
 SEED = 2011

@@ -12,7 +12,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from sgim.envs import Outcomes, check_actions
-from sgim.evaluation import benchmark_errors
+from sgim.experiment.evaluation import benchmark_errors
 from sgim.learners import LearnerContext, make_learner
 from sgim.spaces import Box
 

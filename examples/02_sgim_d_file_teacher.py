@@ -13,11 +13,11 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from sgim.envs import make_env
-from sgim.evaluation import benchmark_errors
+from sgim.experiment.evaluation import benchmark_errors
 from sgim.learners import SaggRiac
 from sgim.learners.sgim_d import SgimD
-from sgim.sets import default_benchmark
-from sgim.teachers import FileTeacher
+from sgim.sets.data import default_benchmark
+from sgim.teaching import FileTeacher
 
 budget = int(os.environ.get("SGIM_EXAMPLE_BUDGET", "2000"))
 out = Path(os.environ.get("SGIM_EXAMPLE_OUT", "."))

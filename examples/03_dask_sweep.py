@@ -10,7 +10,7 @@ The same ``run_sweep`` takes any ``concurrent.futures.Executor``: a process pool
 import os
 from pathlib import Path
 
-from sgim.report import build_report
+from sgim.analysis.report import build_report
 from sgim.sweep import Preset, dask_executor, run_sweep
 
 if __name__ == "__main__":  # Dask starts worker processes that import this file

@@ -12,12 +12,12 @@ from matplotlib.collections import PolyCollection, QuadMesh
 from matplotlib.figure import Figure
 from scipy import stats as sps
 
-from sgim import plots
-from sgim.report import f1_data, f2_data, f3_data, make_figures
-from sgim.sets import BenchmarkSet, build_benchmark
+from sgim.analysis import plots
+from sgim.analysis.report import f1_data, f2_data, f3_data, make_figures
+from sgim.analysis.stats import self_generated_goals
+from sgim.sets.data import BenchmarkSet, build_benchmark
 from sgim.spaces import Box
-from sgim.stats import self_generated_goals
-from sgim.sweep import Preset, load_runs, run_sweep
+from sgim.sweep.runner import Preset, load_runs, run_sweep
 
 BOX = Box([-1, -1], [1, 1])
 
@@ -126,7 +126,7 @@ def test_f4_draws_the_benchmark_goals() -> None:
 
 
 def test_f4_fallback_without_the_sets_plot(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(sys.modules, "sgim.plots_sets", None)  # import fails
+    monkeypatch.setitem(sys.modules, "sgim.analysis.plots_sets", None)  # import fails
     bench = _bench()
     ax = plots.plot_sets_map(bench)
     assert np.allclose(ax.collections[0].get_offsets(), bench.goals)

@@ -15,13 +15,13 @@ import numpy as np
 import pytest
 
 import sgim.memory as memory_module
-from sgim.cli import main
+from sgim.cli.app import main
 from sgim.config import ConfigError
-from sgim.experiment import RUN_LOCK_FILE, RunConfig, complete_run_problem, run
+from sgim.experiment.loop import RUN_LOCK_FILE, RunConfig, complete_run_problem, run
 from sgim.io import LockHeld, hold_lock
 from sgim.memory import Memory
-from sgim.sets import BenchmarkSet
-from sgim.sweep import LOCK_FILE, Preset, _lock, load_runs, run_sweep
+from sgim.sets.data import BenchmarkSet
+from sgim.sweep.runner import LOCK_FILE, Preset, _lock, load_runs, run_sweep
 
 #: ``cli(*args)`` -> (exit code, stdout, stderr)
 Cli = Callable[..., tuple[int, str, str]]
@@ -118,7 +118,7 @@ def test_1_a_lock_is_never_held_twice_even_when_its_file_is_replaced(tmp_path: P
 
 def test_2_resume_refuses_a_changed_benchmark_file(tmp_path: Path) -> None:
     from sgim.envs import make_env
-    from sgim.sets import default_benchmark
+    from sgim.sets.data import default_benchmark
 
     bench = tmp_path / "bench.json"
     default_benchmark(make_env("arm3")).save(bench)
@@ -132,7 +132,7 @@ def test_2_resume_refuses_a_changed_benchmark_file(tmp_path: Path) -> None:
 
 def test_2_resume_refuses_a_changed_teaching_set(tmp_path: Path) -> None:
     from sgim.envs import make_env
-    from sgim.sets import default_teaching
+    from sgim.sets.data import default_teaching
 
     teaching = tmp_path / "teaching.json"
     default_teaching(make_env("arm3")).save(teaching)
@@ -315,7 +315,7 @@ def test_17_a_sweep_reruns_a_complete_run_whose_trace_is_gone(tmp_path: Path) ->
         (tmp_path / "runs" / "random-small" / "seed-1" / "trace.npz").write_bytes(b"PK")
         assert [r.seed_index for r in load_runs(tmp_path)] == [0]
         with pytest.raises(ConfigError, match=r"run .*seed-1: .*trace.npz is damaged"):
-            from sgim.report import build_report
+            from sgim.analysis.report import build_report
 
             build_report(tmp_path, figures=False)
         again = run_sweep(p, tmp_path, pool)
@@ -452,7 +452,7 @@ def test_10_every_damaged_run_in_a_report_is_named(cli: Cli, tmp_path: Path) -> 
 
 
 def test_11_the_interrupted_hint_fits_the_command(monkeypatch: pytest.MonkeyPatch) -> None:
-    from sgim.cli import _interrupted_hint
+    from sgim.cli.app import _interrupted_hint
 
     monkeypatch.setattr(sys, "argv", ["sgim", "reproduce", "--out", "x"])
     assert "--resume" not in _interrupted_hint() and "rerun" in _interrupted_hint()
@@ -510,7 +510,7 @@ def test_13_demonstration_files_are_read_strictly(
 
 def test_13_a_bom_is_not_part_of_the_first_column(tmp_path: Path) -> None:
     from sgim.spaces import Box
-    from sgim.teachers import load_demonstrations
+    from sgim.teaching.teachers import load_demonstrations
 
     (tmp_path / "d.csv").write_text("\ufeffa0,a1,y0\n0.1,0.2,0.3\n", encoding="utf-8")
     a, y = load_demonstrations(tmp_path / "d.csv", Box.cube(2), Box.cube(1))

@@ -11,7 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from sgim.config import ConfigError
-from sgim.sweep import check_scheduler_address, tls_security
+from sgim.sweep.runner import check_scheduler_address, tls_security
 
 pytest.importorskip("distributed")
 
@@ -34,7 +34,7 @@ def test_a_sweep_runs_on_a_tls_only_scheduler(tmp_path: Path) -> None:
     from distributed import LocalCluster
     from distributed.security import Security
 
-    from sgim.cli_sweep import register
+    from sgim.cli.sweep import register
 
     cert, key = tmp_path / "cert.pem", tmp_path / "key.pem"
     subprocess.run(

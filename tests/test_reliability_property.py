@@ -20,10 +20,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import sgim.cli_sweep  # noqa: F401 - registers reproduce
+import sgim.cli.sweep  # noqa: F401 - registers reproduce
 import sgim.experiment as experiment
 import sgim.sweep as sweep
-from sgim.cli import main
+from sgim.cli.app import main
 
 #: values as ``--set`` would parse them (JSON or raw text)
 ODD_TEXT = [

@@ -13,12 +13,8 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
-from sgim.evaluation import EVALUATION_COLUMNS
-from sgim.experiment import RunConfig
-from sgim.io import atomic_savez, atomic_write_json
-from sgim.report import SUMMARY_COLUMNS, build_report
-from sgim.sets import BenchmarkSet, build_benchmark
-from sgim.stats import (
+from sgim.analysis.report import SUMMARY_COLUMNS, build_report
+from sgim.analysis.stats import (
     StatsOptions,
     cell_counts,
     evaluate_claims,
@@ -27,7 +23,11 @@ from sgim.stats import (
     welch,
     welch_contrast,
 )
-from sgim.sweep import Preset, load_runs, run_sweep
+from sgim.experiment.evaluation import EVALUATION_COLUMNS
+from sgim.experiment.loop import RunConfig
+from sgim.io import atomic_savez, atomic_write_json
+from sgim.sets.data import BenchmarkSet, build_benchmark
+from sgim.sweep.runner import Preset, load_runs, run_sweep
 
 
 def rng() -> np.random.Generator:

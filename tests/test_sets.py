@@ -11,25 +11,23 @@ import pytest
 from numpy.typing import ArrayLike
 from typer.testing import CliRunner
 
-from sgim.cli_sets import sets_app
+from sgim.cli.sets import sets_app
 from sgim.config import ConfigError
 from sgim.envs import PlanarArm, make_env
 from sgim.envs.base import Outcomes, Status
-from sgim.sets import (
+from sgim.sets.building import ReachablePool, build_sets, pool_reachable
+from sgim.sets.data import (
     BENCHMARK_FILE,
     PROVENANCE_FILE,
     REACHABLE_FILE,
     TEACHING_FILE,
     BenchmarkSet,
     GridCells,
-    ReachablePool,
     TeachingSet,
     build_benchmark,
-    build_sets,
     build_teaching,
     default_benchmark,
     default_teaching,
-    pool_reachable,
 )
 from sgim.spaces import Box, FloatArray
 
@@ -334,7 +332,7 @@ def test_plot_sets_draws_every_set() -> None:
 
     from matplotlib.patches import Rectangle
 
-    from sgim.plots_sets import plot_sets
+    from sgim.analysis.plots_sets import plot_sets
 
     env = make_env("rare")
     bench, teach = default_benchmark(env), default_teaching(env)

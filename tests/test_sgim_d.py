@@ -10,14 +10,14 @@ import pytest
 from sgim.config import ConfigError
 from sgim.envs import make_env
 from sgim.envs.rare import RareRegion
-from sgim.evaluation import benchmark_errors
-from sgim.experiment import RunConfig, build, run
+from sgim.experiment.evaluation import benchmark_errors
+from sgim.experiment.loop import RunConfig, build, run
 from sgim.interest import GoalMode
 from sgim.learners import LearnerContext, Strategy, make_learner
 from sgim.learners.base import Learner, Proposal
 from sgim.learners.sgim_d import DemosOnly, SgimD
-from sgim.sets import default_benchmark, default_teaching
-from sgim.teachers import ScriptedTeacher
+from sgim.sets.data import default_benchmark, default_teaching
+from sgim.teaching.teachers import ScriptedTeacher
 
 
 def _learner(

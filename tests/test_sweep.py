@@ -18,7 +18,7 @@ import pytest
 from typer.testing import CliRunner
 
 from sgim.config import ConfigError
-from sgim.sweep import (
+from sgim.sweep.runner import (
     LOCK_FILE,
     PRESETS,
     SWEEP_FILE,
@@ -157,7 +157,7 @@ def test_bad_presets_name_the_field(change: dict[str, object], field: str) -> No
 
 
 def test_dask_local_cluster_gives_the_same_bytes(reference: Path, tmp_path: Path) -> None:
-    from sgim.sweep import dask_executor
+    from sgim.sweep.runner import dask_executor
 
     with dask_executor(local_cluster=True, workers=2) as (executor, label):
         result = run_sweep(TINY, tmp_path, executor, executor_label=label)
@@ -291,7 +291,7 @@ def test_resume_after_killing_a_sweep(reference: Path, tmp_path: Path) -> None:
     cmd = [
         sys.executable,
         "-m",
-        "sgim.cli_sweep",
+        "sgim.cli.sweep",
         "reproduce",
         "--out",
         str(out),
@@ -345,7 +345,7 @@ def test_resume_after_killing_a_sweep(reference: Path, tmp_path: Path) -> None:
 def _app() -> object:
     import typer
 
-    from sgim.cli_sweep import register
+    from sgim.cli.sweep import register
 
     app = typer.Typer()
     register(app)

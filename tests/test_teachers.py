@@ -11,9 +11,9 @@ import pytest
 from sgim.config import ConfigError
 from sgim.envs import make_env
 from sgim.memory import Memory
-from sgim.sets import GridCells, TeachingSet
+from sgim.sets.data import GridCells, TeachingSet
 from sgim.spaces import Box
-from sgim.teachers import (
+from sgim.teaching.teachers import (
     TEACHING_LEARNERS,
     FileTeacher,
     ScriptedTeacher,

@@ -8,6 +8,7 @@ competence of each attempt (NaN where a movement had no goal).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -17,7 +18,7 @@ from numpy.typing import NDArray
 from sgim.competence import competence
 from sgim.envs.base import Outcomes
 from sgim.memory import Memory
-from sgim.spaces import FloatArray
+from sgim.spaces import Box, FloatArray
 from sgim.types import Strategy as Strategy  # re-exported: the learners' vocabulary
 
 
@@ -69,6 +70,21 @@ class Learner(Protocol):
     def state(self) -> dict[str, Any]: ...
 
     def load_state(self, state: dict[str, Any]) -> None: ...
+
+
+@dataclass(frozen=True)
+class LearnerContext:
+    """What a learner may know of its setting (never the environment itself)."""
+
+    motor_space: Box
+    task_space: Box
+    rest_outcome: FloatArray
+    rng: np.random.Generator
+    #: the teacher for learners that take demonstrations (``sgim.teaching.teachers``), else None
+    teacher: Any = None
+
+
+LearnerFactory = Callable[[LearnerContext, dict[str, Any]], Learner]
 
 
 def attempt_competences(

@@ -1,8 +1,8 @@
 """SGIM-D and the demonstrations-only baseline (paper §4, §5.1, §5.5; SPEC §4).
 
 **SGIM-D** is SAGG-RIAC (``sgim.learners.sagg_riac``, used by composition) interrupted by a
-teacher (``sgim.teachers``). A demonstration is due when the number of movements done reaches
-``teacher.first + k * teacher.period`` (defaults 0 and 150); it is not a movement. Then:
+teacher (``sgim.teaching``). A demonstration is due when the number of movements done
+reaches ``teacher.first + k * teacher.period`` (defaults 0 and 150); it is not a movement. Then:
 
 1. **emulation**: ``(a_demo, y_demo)`` is added to memory as if it were the learner's own, and
    ``y_demo`` is given to the interest model as an attempted goal with competence
@@ -40,10 +40,11 @@ from sgim.config import ConfigError, build_dataclass
 from sgim.envs.base import Outcomes
 from sgim.interest import GoalMode, InterestModel
 from sgim.inverse import InverseModel
-from sgim.learners import LearnerContext, LearnerFactory
 from sgim.learners.base import (
     Demonstration,
     Learner,
+    LearnerContext,
+    LearnerFactory,
     Proposal,
     Strategy,
     attempt_competences,
@@ -58,7 +59,7 @@ from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 
 if TYPE_CHECKING:
-    from sgim.teachers import Teacher
+    from sgim.teaching.teachers import Teacher
 
 __all__ = [
     "FACTORIES",
@@ -125,7 +126,7 @@ class Tutoring:
         epsilon: float,
     ) -> None:
         if teacher is None:
-            raise ConfigError("teacher: this learner needs a teacher (see sgim.teachers)")
+            raise ConfigError("teacher: this learner needs a teacher (see sgim.teaching.teachers)")
         self.teacher: Teacher = teacher
         self.motor_space = motor_space
         self.n_y = n_y
@@ -433,8 +434,7 @@ def _demos_only(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
     )
 
 
-#: learner name -> factory ``(LearnerContext, params) -> Learner`` (registered lazily by
-#: ``sgim.learners.make_learner``)
+#: learner name -> factory ``(LearnerContext, params) -> Learner`` (``sgim.learners.registry``)
 FACTORIES: dict[str, LearnerFactory] = {
     "sgim-d": _sgim_d,
     "demos-only": _demos_only,

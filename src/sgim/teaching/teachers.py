@@ -35,7 +35,7 @@ from sgim.config import ConfigError, build_dataclass
 from sgim.envs.base import Environment
 from sgim.learners.base import Demonstration, rng_state, set_rng_state
 from sgim.memory import Memory
-from sgim.sets import TEACHING_GRID, TeachingSet, default_teaching
+from sgim.sets.data import TEACHING_GRID, TeachingSet, default_teaching
 from sgim.spaces import Box, FloatArray
 
 __all__ = [

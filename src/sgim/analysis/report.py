@@ -6,7 +6,7 @@ and writes
 
 - ``report.html``: figures F1-F4 embedded as base64 PNG (also written to ``figures/F*.png``),
   per-condition results, the claims C1-C6 and L1 (the goal-random ablation)
-  with verdicts and test numbers (``sgim.stats``), where the time went (each run's
+  with verdicts and test numbers (``sgim.analysis.stats``), where the time went (each run's
   ``result.json`` ``timing_s``: environment, learner, evaluation, io), failed runs, the preset;
 - ``summary.csv``: one row per run (condition, seed, status, final errors, coverage, times);
 - ``claims.json``: the claims as data.
@@ -31,11 +31,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sgim import __version__, stats
-from sgim.config import ConfigError
-from sgim.io import atomic_write_bytes, atomic_write_json, atomic_write_text
-from sgim.sets import BenchmarkSet, TeachingSet
-from sgim.stats import (
+from sgim import __version__
+from sgim.analysis import plots, stats
+from sgim.analysis.stats import (
     Claim,
     ConditionSummary,
     StatsOptions,
@@ -44,7 +42,10 @@ from sgim.stats import (
     self_generated_goals,
     summarise_conditions,
 )
-from sgim.sweep import (
+from sgim.config import ConfigError
+from sgim.io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from sgim.sets.data import BenchmarkSet, TeachingSet
+from sgim.sweep.runner import (
     ALL_LEARNERS,
     BENCHMARK_FILE,
     TEACHING_FILE,
@@ -117,7 +118,7 @@ def load_benchmark(results: Path, runs: Sequence[RunRecord]) -> BenchmarkSet:
     if not runs:
         raise ConfigError(f"results: {results} holds no runs and no {BENCHMARK_FILE}")
     from sgim.envs import make_env
-    from sgim.sets import default_benchmark
+    from sgim.sets.data import default_benchmark
 
     cfg = runs[0].config
     if cfg.get("benchmark"):
@@ -138,7 +139,7 @@ def load_teaching(results: Path, runs: Sequence[RunRecord]) -> TeachingSet | Non
         if teacher.get("teaching_set"):
             return TeachingSet.load(teacher["teaching_set"])
         from sgim.envs import make_env
-        from sgim.sets import default_teaching
+        from sgim.sets.data import default_teaching
 
         return default_teaching(make_env(r.config["env"], **r.config.get("env_params", {})))
     return None
@@ -289,8 +290,6 @@ def make_figures(
     runs: Sequence[RunRecord], benchmark: BenchmarkSet, teaching: TeachingSet | None
 ) -> dict[str, Figure]:
     """F1-F4 of complete runs; a figure whose data is missing is left out."""
-    from sgim import plots
-
     runs = [r for r in runs if r.complete]
     figs: dict[str, Figure] = {}
     box = plots.zoom_box(benchmark)
@@ -515,7 +514,7 @@ def render_html(
         f"{len(benchmark.goals)} goals ({_e(benchmark.provenance)}).</p>",
         "<h2>Claims (SPEC §8)</h2>",
         _claims_html(claims),
-        "<details><summary>How the claims are measured (sgim.stats)</summary><pre>"
+        "<details><summary>How the claims are measured (sgim.analysis.stats)</summary><pre>"
         + _e(stats.__doc__ or "")
         + "</pre></details>",
         "<h2>Results per condition</h2>",

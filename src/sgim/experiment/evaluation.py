@@ -15,7 +15,7 @@ import numpy as np
 
 from sgim.envs.base import Environment
 from sgim.learners.base import Learner
-from sgim.sets import BenchmarkSet
+from sgim.sets.data import BenchmarkSet
 from sgim.spaces import FloatArray
 
 #: columns of ``evaluation.csv``

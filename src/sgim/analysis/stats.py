@@ -46,9 +46,9 @@ import numpy as np
 from scipy import stats as sps
 from scipy.spatial import cKDTree
 
-from sgim.sets import BenchmarkSet, TeachingSet
+from sgim.sets.data import BenchmarkSet, TeachingSet
 from sgim.spaces import FloatArray
-from sgim.sweep import RunRecord, group_runs
+from sgim.sweep.runner import RunRecord, group_runs
 
 Alternative = Literal["greater", "less", "two-sided"]
 Verdict = Literal["held", "not held", "not tested"]

@@ -40,7 +40,7 @@ from sgim import __version__
 from sgim.budget import budget
 from sgim.config import ConfigError, build_dataclass, check_finite, dataclass_to_dict
 from sgim.envs import Environment, Status, make_env
-from sgim.evaluation import EVALUATION_COLUMNS, Evaluation, evaluate
+from sgim.experiment.evaluation import EVALUATION_COLUMNS, Evaluation, evaluate
 from sgim.io import (
     LockHeld,
     atomic_savez,
@@ -58,7 +58,7 @@ from sgim.io import (
 from sgim.learners import LearnerContext, make_learner
 from sgim.learners.base import Learner, Proposal, rng_state, set_rng_state
 from sgim.provenance import git_revision, versions
-from sgim.sets import BenchmarkSet, default_benchmark
+from sgim.sets.data import BenchmarkSet, default_benchmark
 from sgim.spaces import Box, FloatArray
 
 CONFIG_FILE = "config.json"
@@ -84,7 +84,7 @@ class RunConfig:
     env_params: dict[str, Any] = field(default_factory=dict)
     learner: str = "sagg-riac"
     learner_params: dict[str, Any] = field(default_factory=dict)
-    #: teacher options for learners that take demonstrations (see ``sgim.teachers``)
+    #: teacher options for learners that take demonstrations (see ``sgim.teaching.teachers``)
     teacher: dict[str, Any] = field(default_factory=dict)
     movements: int = 5000
     eval_every: int = 250
@@ -217,8 +217,8 @@ def _check_coordinates(name: str, *arrays: Any, what: str = "") -> None:
 
 
 def _make_teacher(config: RunConfig, env: Environment, rng: np.random.Generator) -> Any:
-    """The teacher of learners that take demonstrations (``sgim.teachers``), else None."""
-    from sgim.teachers import make_teacher
+    """The teacher of learners that take demonstrations (``sgim.teaching.teachers``), else None."""
+    from sgim.teaching.teachers import make_teacher
 
     return make_teacher(config.learner, config.teacher, env, rng)
 
@@ -418,7 +418,7 @@ def run_inputs(setup: Setup) -> dict[str, Any]:
             d["env_params"] = json_value({k: getattr(env, k) for k in fields})
         except TypeError:
             pass  # not JSON-able: compare the parameters as given
-    from sgim.teachers import TEACHING_LEARNERS, TeacherParams
+    from sgim.teaching.teachers import TEACHING_LEARNERS, TeacherParams
 
     if config.learner in TEACHING_LEARNERS:
         d["teacher"] = dataclass_to_dict(build_dataclass(TeacherParams, config.teacher, "teacher"))

@@ -4,7 +4,7 @@ Every function takes arrays (never run directories), draws on the ``ax``/``fig``
 on a new ``matplotlib.figure.Figure`` (no pyplot: no global state, no GUI backend), and returns
 what it drew on. The numbers behind a figure come from a separate pure function
 (``cumulative_histograms``, ``error_band``, ``goal_histograms``) so that tests check the data,
-not pixels; :mod:`sgim.report` gathers the data from a sweep.
+not pixels; :mod:`sgim.analysis.report` gathers the data from a sweep.
 
 - F1 (paper Fig. 3): histograms of explored outcomes, cumulative over time; one row per
   algorithm (random, SAGG-RIAC, SGIM-D), one column per time slice.
@@ -12,7 +12,7 @@ not pixels; :mod:`sgim.report` gathers the data from a sweep.
   one panel for the small and one for the large task space.
 - F3 (paper Fig. 5): histograms of self-generated goals in the large task space, SAGG-RIAC vs
   SGIM-D, one panel per run, zoomed on the reachable space.
-- F4 (paper Fig. 2): the benchmark and teaching sets (``sgim.plots_sets.plot_sets``).
+- F4 (paper Fig. 2): the benchmark and teaching sets (``sgim.analysis.plots_sets.plot_sets``).
 """
 
 from __future__ import annotations
@@ -23,9 +23,9 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from sgim.sets import BenchmarkSet, TeachingSet
+from sgim.analysis.stats import mean_ci
+from sgim.sets.data import BenchmarkSet, TeachingSet
 from sgim.spaces import Box, FloatArray
-from sgim.stats import mean_ci
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -229,12 +229,12 @@ def plot_sets_map(
     reachable: FloatArray | None = None,
     ax: Axes | None = None,
 ) -> Axes:
-    """F4: the benchmark and teaching sets, drawn by ``sgim.plots_sets.plot_sets``; if that module
-    is missing, the benchmark goals and occupied cells only (``teaching`` ignored)."""
+    """F4: the benchmark and teaching sets, drawn by ``sgim.analysis.plots_sets.plot_sets``; if
+    that module is missing, the benchmark goals and occupied cells only (``teaching`` ignored)."""
     if ax is None:
         ax = _new_figure(6, 4.5).subplots()
     try:
-        from sgim.plots_sets import plot_sets
+        from sgim.analysis.plots_sets import plot_sets
     except ImportError:
         g = benchmark.goals
         ax.scatter(g[:, 0], g[:, 1], s=9, c="tab:blue", label=f"benchmark ({len(g)} goals)")

@@ -1,9 +1,9 @@
 """``sgim reproduce`` and ``sgim report``: the paper's experiment over seeds and conditions.
 
-``register(app)`` adds both commands to a typer app (``sgim.cli`` mounts them);
-``python -m sgim.cli_sweep`` runs them on their own. Bad input raises ``ConfigError`` (exit 2
-through ``sgim.cli.main``). ``reproduce`` exits with code 1 when some runs failed (they are listed
-in ``<out>/sweep.json`` and in the report; rerunning the command retries them).
+``register(app)`` adds both commands to a typer app (``sgim.cli.app`` mounts them). Bad input
+raises ``ConfigError`` (exit 2 through ``sgim.cli.main``). ``reproduce`` exits with code 1 when
+some runs failed (they are listed in ``<out>/sweep.json`` and in the report; rerunning the
+command retries them).
 """
 
 from __future__ import annotations
@@ -50,7 +50,7 @@ def resolve_preset(
 ) -> Any:
     """The preset named ``preset``, then the TOML ``config``, then explicit options, then
     ``--set key=value`` assignments (each later source wins)."""
-    from sgim.sweep import PRESETS, Preset
+    from sgim.sweep.runner import PRESETS, Preset
 
     if preset not in PRESETS:
         raise ConfigError(f"preset: unknown preset {preset!r}; choose one of {', '.join(PRESETS)}")
@@ -114,7 +114,7 @@ def reproduce_command(
 ) -> None:
     """Run {random, SAGG-RIAC, SGIM-D, demos-only} x {small, large} x seeds, then the report."""
     from sgim.io import writable_dir_problem
-    from sgim.sweep import check_scheduler_address, dask_executor, run_sweep, tls_security
+    from sgim.sweep.runner import check_scheduler_address, dask_executor, run_sweep, tls_security
 
     p = resolve_preset(
         preset,
@@ -213,8 +213,8 @@ def report_command(
 
 
 def _report(results: Path, html: Path | None = None) -> None:
+    from sgim.analysis.report import build_report
     from sgim.io import writable_dir_problem
-    from sgim.report import build_report
 
     if html is not None:
         problem = writable_dir_problem(html.parent)
@@ -250,12 +250,6 @@ def register(app: typer.Typer) -> None:
     """Add ``reproduce`` and ``report`` to ``app``."""
     app.command("reproduce")(reproduce_command)
     app.command("report")(report_command)
-
-
-if __name__ == "__main__":
-    from sgim.cli import main
-
-    main()
 
 
 __all__ = ["register", "reproduce_command", "report_command", "resolve_preset"]

@@ -10,7 +10,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from sgim.io import atomic_write_bytes
-from sgim.sets import BenchmarkSet, TeachingSet
+from sgim.sets.data import BenchmarkSet, TeachingSet
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -91,11 +91,11 @@ def plot_sets(
 
 def shipped_figure(env_name: str, out: str, *, title: str | None = None) -> None:
     """Draw the shipped sets of ``env_name`` (with its shipped reachable cloud, if any) to
-    ``out``; ``python -m sgim.plots_sets fishing docs/figures/sets_fishing.png``."""
+    ``out``; ``python -m sgim.analysis.plots_sets fishing docs/figures/sets_fishing.png``."""
     import json
     from importlib import resources
 
-    from sgim.sets import BENCHMARK_FILE, REACHABLE_FILE, TEACHING_FILE
+    from sgim.sets.data import BENCHMARK_FILE, REACHABLE_FILE, TEACHING_FILE
 
     base = resources.files("sgim").joinpath("data", env_name)
     bench = BenchmarkSet.from_json(json.loads(base.joinpath(BENCHMARK_FILE).read_text()))

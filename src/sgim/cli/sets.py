@@ -80,7 +80,8 @@ def build_command(
 ) -> None:
     """Pool runs, draw the benchmark set, select the teaching set, write them with provenance."""
     from sgim.io import writable_dir_problem
-    from sgim.sets import BENCHMARK_FILE, TEACHING_FILE, build_sets, write_sets
+    from sgim.sets.building import build_sets, write_sets
+    from sgim.sets.data import BENCHMARK_FILE, TEACHING_FILE
 
     problem = writable_dir_problem(out)
     if problem is not None:

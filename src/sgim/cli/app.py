@@ -22,6 +22,8 @@ from rich.markup import escape
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeRemainingColumn
 from rich.table import Table
 
+from sgim.cli.sets import sets_app
+from sgim.cli.sweep import register
 from sgim.config import ConfigError, load_toml, merge, parse_assignments
 
 app = typer.Typer(
@@ -69,7 +71,7 @@ def run_command(
     quiet: Annotated[bool, typer.Option(help="No progress bar.")] = False,
 ) -> None:
     """Run one experiment: a learner on an environment, evaluated on the benchmark set."""
-    from sgim.experiment import RunConfig, run
+    from sgim.experiment.loop import RunConfig, run
 
     d: dict[str, Any] = load_toml(config) if config is not None else {}
     explicit = {
@@ -132,7 +134,7 @@ def show_command(
     run_dir: Annotated[Path, typer.Argument(help="A run directory.")],
 ) -> None:
     """Print a summary of a run: configuration, evaluations, timing."""
-    from sgim.experiment import CONFIG_FILE, load_run
+    from sgim.experiment.loop import CONFIG_FILE, load_run
 
     if not (run_dir / CONFIG_FILE).is_file():
         fail(f"run_dir: {run_dir} is not an sgim run directory (no {CONFIG_FILE})")
@@ -231,15 +233,8 @@ def render_command(
     console.print(f"wrote {escape(str(path))}", highlight=False, soft_wrap=True)
 
 
-def _mount_subcommands() -> None:
-    from sgim.cli_sets import sets_app
-    from sgim.cli_sweep import register
-
-    app.add_typer(sets_app, name="sets")
-    register(app)
-
-
-_mount_subcommands()
+app.add_typer(sets_app, name="sets")
+register(app)
 
 
 class Terminated(KeyboardInterrupt):
@@ -305,5 +300,3 @@ def main() -> None:
         sys.exit(1)
 
 
-if __name__ == "__main__":
-    main()

@@ -45,7 +45,7 @@ from typing import Any, Literal
 import numpy as np
 
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
-from sgim.experiment import (
+from sgim.experiment.loop import (
     CONFIG_FILE,
     RESULT_FILE,
     TRACE_FILE,
@@ -55,7 +55,9 @@ from sgim.experiment import (
 )
 from sgim.io import LockHeld, atomic_write_json, hold_lock, load_arrays, writable_dir_problem
 from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
-from sgim.teachers import TEACHING_LEARNERS  # their teacher.period is the preset's demo_every
+from sgim.teaching.teachers import (
+    TEACHING_LEARNERS,  # their teacher.period is the preset's demo_every
+)
 
 #: the paper's four algorithms (SPEC §8) and the goal-random ablation, in figure order
 ALL_LEARNERS: tuple[str, ...] = ("random", "goal-random", "sagg-riac", "sgim-d", "demos-only")
@@ -98,7 +100,7 @@ class Preset:
     """The protocol of a sweep (SPEC §8), as data; load/override it with :meth:`from_dict`.
 
     ``learner_params`` maps a learner name to its hyperparameters; ``teacher`` (see
-    ``sgim.teachers.TeacherParams``) goes to the learners that take demonstrations, with
+    ``sgim.teaching.teachers.TeacherParams``) goes to the learners that take demonstrations, with
     ``period = demo_every`` (the paper's ``P = 150``).
     """
 
@@ -303,7 +305,7 @@ def run_one(task: Mapping[str, Any]) -> dict[str, Any]:
     ``status`` is ``done`` (the run is complete, possibly from an earlier session) or ``failed``
     with ``error`` (one line) and ``traceback``.
     """
-    from sgim.experiment import run
+    from sgim.experiment.loop import run
 
     t0 = time.perf_counter()
     out: dict[str, Any] = {
@@ -610,7 +612,7 @@ def run_sweep(
 def validate_runs(specs: Sequence[RunSpec]) -> None:
     """Build the first run of every condition (``sgim.experiment.build``): names, parameters
     and files are checked before anything is written or submitted (``ConfigError``)."""
-    from sgim.experiment import build
+    from sgim.experiment.loop import build
 
     seen: set[str] = set()
     for spec in specs:
@@ -707,7 +709,7 @@ def _save_sets(out_dir: Path, preset: Preset) -> None:
     """Keep the benchmark set the runs are evaluated on, and the teaching set of the scripted
     teacher, next to the runs (the report reads them; it never needs the environment)."""
     from sgim.envs import make_env
-    from sgim.sets import BenchmarkSet, TeachingSet, default_benchmark, default_teaching
+    from sgim.sets.data import BenchmarkSet, TeachingSet, default_benchmark, default_teaching
 
     try:
         env = make_env(preset.env, **preset.env_params)

@@ -1,0 +1,1 @@
+"""Statistics of the claims (``stats``), figures (``plots``, ``plots_sets``) and the report."""

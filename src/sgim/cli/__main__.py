@@ -1,0 +1,5 @@
+"""``python -m sgim.cli``: the ``sgim`` command."""
+
+from sgim.cli.app import main
+
+main()
