@@ -148,7 +148,7 @@ def test_2_resume_refuses_a_changed_teaching_set(tmp_path: Path) -> None:
 
 def test_2_resume_refuses_another_sgim_version(tmp_path: Path) -> None:
     cfg = _interrupted(tmp_path / "r")
-    with mock.patch("sgim.experiment.__version__", "99.0"):
+    with mock.patch("sgim.experiment.loop.__version__", "99.0"):
         with pytest.raises(ConfigError, match=r"^sgim: .* made by sgim 0\..*, this is 99.0"):
             run(cfg, tmp_path / "r", resume=True)
 

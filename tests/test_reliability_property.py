@@ -20,9 +20,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import sgim.cli.sweep  # noqa: F401 - registers reproduce
-import sgim.experiment as experiment
-import sgim.sweep as sweep
+import sgim.experiment.loop as experiment
+import sgim.sweep.runner as sweep
 from sgim.cli.app import main
 
 #: values as ``--set`` would parse them (JSON or raw text)

@@ -291,7 +291,7 @@ def test_resume_after_killing_a_sweep(reference: Path, tmp_path: Path) -> None:
     cmd = [
         sys.executable,
         "-m",
-        "sgim.cli.sweep",
+        "sgim.cli",
         "reproduce",
         "--out",
         str(out),
