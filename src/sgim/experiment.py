@@ -5,7 +5,8 @@ The run directory holds
 - ``config.json``: the resolved configuration, seed, package versions and git revision;
 - ``evaluation.csv``: one row per evaluation (every ``eval_every`` movements, and at 0);
 - ``trace.npz``: per movement the action, outcome, goal, competence, strategy, goal mode and
-  status, plus the demonstrations received (written at the end);
+  status, plus the demonstrations received (movement, action or NaN for an outcome-only
+  teacher, outcome, source, teacher index and requested goal or NaN; written at the end);
 - ``checkpoint.npz``: the whole state after the last evaluation; ``run(..., resume=True)``
   continues from it and ends byte-identical to an uninterrupted run;
 - ``result.json``: written last; its presence marks the run complete.
@@ -153,9 +154,12 @@ def build(config: RunConfig) -> Setup:
 
 
 def _make_teacher(config: RunConfig, env: Environment, rng: np.random.Generator) -> Any:
-    """The teacher of learners that take demonstrations (``sgim.teachers``), else None."""
-    from sgim.teachers import make_teacher
+    """The teacher of learners that take demonstrations (``sgim.teachers``), the named teachers
+    of an active learner, else None."""
+    from sgim.teachers import ACTIVE_LEARNERS, make_teacher, make_teachers
 
+    if config.learner in ACTIVE_LEARNERS:
+        return make_teachers(config.teacher, env, rng)
     return make_teacher(config.learner, config.teacher, env, rng)
 
 
@@ -180,6 +184,8 @@ class Trace:
             "demo_actions": np.zeros((0, n_a)),
             "demo_outcomes": np.zeros((0, n_y)),
             "demo_source": np.zeros(0, dtype=np.int64),
+            "demo_teacher": np.zeros(0, dtype=np.int64),
+            "demo_request": np.zeros((0, n_y)),
         }
 
     def append(
@@ -200,9 +206,13 @@ class Trace:
         p["status"].append(np.asarray(status, dtype=np.int8))
         for demo in proposal.demonstrations:
             p["demo_movement"].append(np.array([movement], dtype=np.int64))
-            p["demo_actions"].append(demo.action[None, :])
+            no_action = np.full((1, self.n_a), np.nan)  # an outcome-only demonstration
+            p["demo_actions"].append(no_action if demo.action is None else demo.action[None, :])
             p["demo_outcomes"].append(demo.outcome[None, :])
             p["demo_source"].append(np.array([demo.source], dtype=np.int64))
+            p["demo_teacher"].append(np.array([demo.teacher], dtype=np.int64))
+            request = np.full(self.n_y, np.nan) if demo.request is None else demo.request
+            p["demo_request"].append(np.asarray(request, dtype=float)[None, :])
 
     def arrays(self) -> dict[str, np.ndarray]:
         empty = self.empty()

@@ -1,4 +1,5 @@
-"""Statistics for the paper's claims C1-C6 (SPEC §8), computed from a sweep's saved runs.
+"""Statistics for the paper's claims C1-C6 (SPEC §8) and C7-C8 (the active learner, beyond the
+paper), computed from a sweep's saved runs.
 
 Every comparison between two conditions is a one-sided Welch t-test (the statistic and
 Welch-Satterthwaite degrees of freedom of ``scipy.stats.ttest_ind(equal_var=False)``, p from
@@ -30,6 +31,17 @@ Measures (``n_occ`` occupied benchmark cells, the estimate of the reachable spac
   share of its outcomes within ``c3_radius`` of that centre.
 - errors (C4, C5): the mean benchmark error at the last evaluation. C5's second part is the
   contrast ``(SAGG_L - SGIM_L) - (SAGG_S - SGIM_S) > 0`` with a Welch-Satterthwaite t-test.
+- demonstrations and error (C7, beyond the paper): per task space, the SGIM-D condition
+  (``learner = sgim-d``, any teacher) of lowest mean final error is the best single teacher. C7
+  holds when, in every task space with both, the active learner's demonstrations (per run, the
+  number received) are significantly below half of that condition's mean (one-sample t-test) and
+  its final error is non-inferior: ``err_acts - c7_margin * mean(err_sgimd) < err_sgimd`` (Welch,
+  one-sided, margin 10% of SGIM-D's error).
+- teacher choice (C8): for each specialist (a teacher with a ``region`` in the active runs'
+  configuration), per run the share of its requests made after movement ``c8_after`` (1000)
+  whose goal lies in that region and that went to that specialist; held when for every
+  specialist the mean share is significantly above ``c8_share`` (0.7; one-sample t-test).
+  Runs with no request in a region are left out (their number is reported).
 - goals (C6): the share of self-generated goals (``goal_mode`` 1-3, i.e. not imitation) whose
   benchmark cell is occupied. Held when SGIM-D's share is significantly above SAGG-RIAC's, SGIM-D's
   mean share is at least ``c6_min_fraction`` (0.5, "most goals") and SAGG-RIAC's below it.
@@ -62,7 +74,14 @@ CLAIMS: dict[str, str] = {
     "C5": "error grows with the task space size, and SGIM-D's advantage over SAGG-RIAC is larger "
     "in the large space",
     "C6": "large task space: SGIM-D's goals concentrate in the reachable space, SAGG-RIAC's do not",
+    "C7": "the active learner (sgim-acts) reaches the final error of SGIM-D with its best single "
+    "teacher using at most half as many demonstrations",
+    "C8": "the active learner asks the right teacher: in each specialist's region, >= 70% of its "
+    "requests after the first 1000 movements go to that specialist",
 }
+
+#: the active learner's label in a sweep (``sgim reproduce --preset teachers``)
+ACTIVE = "sgim-acts"
 
 
 @dataclass(frozen=True)
@@ -77,6 +96,11 @@ class StatsOptions:
     c3_radius: float | None = None
     #: C6: "most goals" threshold
     c6_min_fraction: float = 0.5
+    #: C7: non-inferiority margin on the final error, relative to SGIM-D's mean
+    c7_margin: float = 0.1
+    #: C8: share of a region's requests that must go to its specialist, and from which movement
+    c8_share: float = 0.7
+    c8_after: int = 1000
 
     def __post_init__(self) -> None:
         if not 0 < self.alpha < 1:
@@ -724,6 +748,133 @@ def claim_c6(g: _Groups) -> Claim:
     )
 
 
+def demonstrations_used(run: RunRecord) -> int:
+    """Demonstrations a run received (its trace's ``demo_movement`` rows)."""
+    return int(len(run.trace["demo_movement"]))
+
+
+def claim_c7(g: _Groups) -> Claim:
+    opt, rng = g.opt, g.rng
+    tests: list[Comparison] = []
+    parts: list[str] = []
+    numbers: dict[str, float | str] = {}
+    for space in ("small", "large"):
+        acts = g.get(ACTIVE, space)
+        sgim = {
+            lr: rs
+            for (lr, ts), rs in g.by.items()
+            if ts == space and len(rs) >= 2 and rs[0].learner == "sgim-d"
+        }
+        if len(acts) < 2 or not sgim:
+            continue
+        best = min(sgim, key=lambda lr: float(np.mean(_errors(sgim[lr]))))
+        err_best = _errors(sgim[best])
+        demos_best = float(np.mean([demonstrations_used(r) for r in sgim[best]]))
+        margin = opt.c7_margin * float(np.mean(err_best))
+        t_d = one_sample(
+            [demonstrations_used(r) for r in acts],
+            0.5 * demos_best,
+            alternative="less",
+            rng=rng,
+            n_boot=opt.n_boot,
+            description=f"demonstrations: {ACTIVE} < half of {best}'s ({space})",
+        )
+        t_e = welch(
+            np.asarray(_errors(acts)) - margin,
+            err_best,
+            alternative="less",
+            rng=rng,
+            n_boot=opt.n_boot,
+            description=f"final error: {ACTIVE} - margin {margin:.3g} < {best} ({space})",
+        )
+        tests += [t_d, t_e]
+        parts.append(
+            f"{space}: {ACTIVE} error {_fmt(float(np.mean(_errors(acts))))} with "
+            f"{_fmt(t_d.mean_a)} demonstrations vs best SGIM-D ({best}) {_fmt(t_e.mean_b)} "
+            f"with {_fmt(demos_best)} ({_p(t_d)} demonstrations, {_p(t_e)} error)"
+        )
+        numbers[f"best_{space}"] = best
+        numbers[f"demos_{space}"] = t_d.mean_a
+        numbers[f"demos_best_{space}"] = demos_best
+    if not tests:
+        return _not_tested("C7", [f"{ACTIVE} and an sgim-d condition in one task space"])
+    ok = all(t.significant(opt.alpha) for t in tests)
+    return Claim("C7", CLAIMS["C7"], _verdict(ok), "; ".join(parts), tuple(tests), numbers)
+
+
+def specialist_regions(
+    run: RunRecord,
+) -> list[tuple[int, str, list[tuple[FloatArray, FloatArray]]]]:
+    """``(teacher index, name, boxes)`` of the specialists in a run's ``teacher`` table."""
+    out = []
+    for i, (name, table) in enumerate((run.config.get("teacher") or {}).items()):
+        if isinstance(table, dict) and table.get("region"):
+            boxes = [(np.asarray(lo, float), np.asarray(hi, float)) for lo, hi in table["region"]]
+            out.append((i, str(name), boxes))
+    return out
+
+
+def in_boxes(points: FloatArray, boxes: Sequence[tuple[FloatArray, FloatArray]]) -> np.ndarray:
+    p = np.atleast_2d(points)
+    if len(p) == 0:
+        return np.zeros(0, dtype=bool)
+    return np.any([np.all((p >= lo) & (p <= hi), axis=1) for lo, hi in boxes], axis=0)
+
+
+def request_shares(
+    run: RunRecord, teacher: int, boxes: Sequence[tuple[FloatArray, FloatArray]], after: int
+) -> float:
+    """Share of the run's requests after movement ``after`` with a goal in ``boxes`` that went to
+    ``teacher``; NaN when there is none."""
+    t = run.trace
+    req = np.asarray(t["demo_request"], dtype=float)
+    mask = (np.asarray(t["demo_movement"]) >= after) & in_boxes(req, boxes)
+    if not np.any(mask):
+        return math.nan
+    return float(np.mean(np.asarray(t["demo_teacher"])[mask] == teacher))
+
+
+def claim_c8(g: _Groups) -> Claim:
+    opt, rng = g.opt, g.rng
+    space = "small" if len(g.get(ACTIVE, "small")) >= 2 else "large"
+    runs = g.get(ACTIVE, space)
+    if len(runs) < 2:
+        return _not_tested("C8", [f"{ACTIVE}-{space}"])
+    specialists = specialist_regions(runs[0])
+    if not specialists:
+        return Claim("C8", CLAIMS["C8"], "not tested", f"{ACTIVE} has no specialist teacher")
+    tests: list[Comparison | None] = []
+    parts: list[str] = []
+    numbers: dict[str, float | str] = {}
+    for i, name, boxes in specialists:
+        shares = [request_shares(r, i, boxes, opt.c8_after) for r in runs]
+        have = [x for x in shares if not math.isnan(x)]
+        numbers[f"share_{name}"] = float(np.mean(have)) if have else math.nan
+        numbers[f"runs_without_requests_{name}"] = float(len(shares) - len(have))
+        if len(have) < 2:
+            parts.append(f"{name}: {len(have)} runs with requests in its region")
+            tests.append(None)
+            continue
+        t = one_sample(
+            have,
+            opt.c8_share,
+            alternative="greater",
+            rng=rng,
+            n_boot=opt.n_boot,
+            description=f"share of requests in {name}'s region going to {name} > {opt.c8_share:g}",
+        )
+        tests.append(t)
+        parts.append(
+            f"{name}'s region: {_fmt(t.mean_a)} of requests to {name} ({_p(t)}, "
+            f"{len(have)}/{len(shares)} runs asked there)"
+        )
+    done = tuple(t for t in tests if t is not None)
+    if len(done) < len(tests):
+        return Claim("C8", CLAIMS["C8"], "not tested", "; ".join(parts), done, numbers)
+    ok = all(t.significant(opt.alpha) for t in done)
+    return Claim("C8", CLAIMS["C8"], _verdict(ok), "; ".join(parts), done, numbers)
+
+
 def evaluate_claims(
     runs: Sequence[RunRecord],
     benchmark: BenchmarkSet,
@@ -732,13 +883,14 @@ def evaluate_claims(
     *,
     teaching: TeachingSet | None = None,
 ) -> list[Claim]:
-    """C1-C6 from the complete runs (module docstring); bootstrap draws come from ``rng``.
+    """C1-C8 from the complete runs (module docstring); bootstrap draws come from ``rng``.
 
     ``teaching``: the teaching set the scripted teacher used (C3's candidate regions and radius);
     without it the demonstrations recorded in the teaching runs' traces are used.
     """
     g = _Groups(runs, benchmark, options or StatsOptions(), rng, teaching)
-    return [f(g) for f in (claim_c1, claim_c2, claim_c3, claim_c4, claim_c5, claim_c6)]
+    claims = (claim_c1, claim_c2, claim_c3, claim_c4, claim_c5, claim_c6, claim_c7, claim_c8)
+    return [f(g) for f in claims]
 
 
 def summarise_conditions(runs: Sequence[RunRecord]) -> list[ConditionSummary]:

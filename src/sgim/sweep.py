@@ -46,7 +46,10 @@ import numpy as np
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
 from sgim.experiment import CONFIG_FILE, RESULT_FILE, TRACE_FILE, RunConfig, load_run
 from sgim.io import atomic_write_json
-from sgim.teachers import TEACHING_LEARNERS  # their teacher.period is the preset's demo_every
+from sgim.teachers import (  # teaching learners' teacher.period is the preset's demo_every
+    ACTIVE_LEARNERS,
+    TEACHING_LEARNERS,
+)
 
 #: the paper's four algorithms (SPEC §8), in figure order
 ALL_LEARNERS: tuple[str, ...] = ("random", "sagg-riac", "sgim-d", "demos-only")
@@ -112,6 +115,10 @@ class Preset:
     #: conditions (``<learner>-<task space>``) of the grid to leave out, e.g. the large-space
     #: runs of the learners that ignore the task space (random, demos-only)
     skip: tuple[str, ...] = ()
+    #: named variants usable in ``learners``: ``label -> {"learner": name, "teacher": {...},
+    #: "learner_params": {...}}`` (e.g. SGIM-D with a specialist teacher); a variant's teacher
+    #: replaces the preset's, its learner_params update the learner's
+    variants: dict[str, Any] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         for name, value in (
@@ -144,6 +151,12 @@ class Preset:
                 f"teacher.period: {period!r} contradicts demo_every = {self.demo_every}; "
                 "set demo_every only"
             )
+        for label, v in self.variants.items():
+            if not isinstance(v, dict) or "learner" not in v:
+                raise ConfigError(f"variants.{label}: expected a table with a 'learner' name")
+            unknown_keys = set(v) - {"learner", "teacher", "learner_params"}
+            if unknown_keys:
+                raise ConfigError(f"variants.{label}: unknown key(s) {sorted(unknown_keys)}")
         for key, value in self.learner_params.items():
             if not isinstance(value, dict):
                 raise ConfigError(
@@ -193,11 +206,16 @@ class Preset:
                 )
         return specs
 
-    def run_config(self, learner: str, task_space: str, seed: int) -> RunConfig:
-        params = dict(self.learner_params.get(learner, {}))
-        teacher: dict[str, Any] = {}
+    def run_config(self, label: str, task_space: str, seed: int) -> RunConfig:
+        """The run of ``label`` (a learner or a variant's name) in ``task_space``."""
+        variant = self.variants.get(label, {})
+        learner = str(variant.get("learner", label))
+        params = {**self.learner_params.get(learner, {}), **variant.get("learner_params", {})}
+        teacher: dict[str, Any] = dict(variant.get("teacher", self.teacher))
         if learner in TEACHING_LEARNERS:
-            teacher = {**self.teacher, "period": self.demo_every}
+            teacher = {**teacher, "period": self.demo_every}
+        elif learner not in ACTIVE_LEARNERS:
+            teacher = {}
         return RunConfig.from_dict(
             {
                 "env": self.env,
@@ -223,6 +241,46 @@ PRESETS: dict[str, Preset] = {
     "paper": Preset(name="paper", seeds=10, movements=5000, eval_every=250, demo_every=150),
     "quick": Preset(name="quick", seeds=4, movements=1250, eval_every=250, demo_every=150),
 }
+
+#: ``teachers`` (docs/sgim_acts.md): the outcome space's first coordinate splits the teaching set
+#: in two halves at its median (rounded): specialist A knows ``y0 <= split``, B (noisy, sd 0.1)
+#: the rest, C shows outcomes only; one demonstration costs ``TEACHER_COST`` movements for all
+TEACHER_SPLIT = {"rare": 0.33, "fishing": 0.05}
+TEACHER_COST = 500.0
+TEACHER_NOISE = 0.1
+
+
+def teacher_set(split: float, cost: float = TEACHER_COST) -> dict[str, dict[str, Any]]:
+    """Specialists A (``y0 <= split``), B (``y0 >= split``, noisy) and outcome-only C."""
+    return {
+        "A": {"region": [[[-1e9, -1e9], [split, 1e9]]], "cost": cost},
+        "B": {"region": [[[split, -1e9], [1e9, 1e9]]], "noise_sd": TEACHER_NOISE, "cost": cost},
+        "C": {"outcome_only": True, "cost": cost},
+    }
+
+
+def teachers_preset(env: str) -> Preset:
+    """SAGG-RIAC, SGIM-D with the omniscient teacher and with A and B alone (SGIM-D cannot use
+    outcome-only C), and SGIM-ACTS with {A, B, C} on ``env``."""
+    ts = teacher_set(TEACHER_SPLIT[env])
+    return Preset(
+        name=f"teachers-{env}" if env != "rare" else "teachers",
+        env=env,
+        learners=("sagg-riac", "sgim-d", "sgim-d-A", "sgim-d-B", "sgim-acts"),
+        seeds=10,
+        movements=5000,
+        eval_every=250,
+        demo_every=150,
+        variants={
+            "sgim-d-A": {"learner": "sgim-d", "teacher": {k: v for k, v in ts["A"].items()}},
+            "sgim-d-B": {"learner": "sgim-d", "teacher": {k: v for k, v in ts["B"].items()}},
+            "sgim-acts": {"learner": "sgim-acts", "teacher": ts},
+        },
+    )
+
+
+PRESETS["teachers"] = teachers_preset("rare")
+PRESETS["teachers-fishing"] = teachers_preset("fishing")
 
 
 @dataclass(frozen=True)
@@ -700,6 +758,13 @@ class RunRecord:
         return str(self.config["learner"])
 
     @property
+    def label(self) -> str:
+        """The condition's learner label: the learner, or a preset variant's name."""
+        suffix = f"-{self.task_space}"
+        c = self.condition
+        return c[: -len(suffix)] if c.endswith(suffix) else self.learner
+
+    @property
     def task_space(self) -> str:
         return str(self.config["task_space"])
 
@@ -747,10 +812,10 @@ def load_runs(out: str | Path, *, complete_only: bool = True) -> list[RunRecord]
 
 
 def group_runs(runs: Sequence[RunRecord]) -> dict[tuple[str, str], list[RunRecord]]:
-    """Runs by ``(learner, task_space)``."""
+    """Runs by ``(label, task_space)`` (the label is the learner unless a preset variant)."""
     groups: dict[tuple[str, str], list[RunRecord]] = {}
     for r in runs:
-        groups.setdefault((r.learner, r.task_space), []).append(r)
+        groups.setdefault((r.label, r.task_space), []).append(r)
     return groups
 
 

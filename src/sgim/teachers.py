@@ -39,33 +39,52 @@ from sgim.sets import TEACHING_GRID, TeachingSet, default_teaching
 from sgim.spaces import Box, FloatArray
 
 __all__ = [
+    "ACTIVE_LEARNERS",
     "TEACHING_LEARNERS",
     "FileTeacher",
+    "Knowledge",
     "ScriptedTeacher",
     "Teacher",
     "TeacherParams",
     "load_demonstrations",
     "make_teacher",
+    "make_teachers",
     "reached_mask",
 ]
 
-#: learners that take demonstrations
+#: learners interrupted by one teacher on its schedule (``teacher.period``)
 TEACHING_LEARNERS: frozenset[str] = frozenset({"sgim-d", "demos-only"})
+#: learners that ask named teachers when they choose (``make_teachers``)
+ACTIVE_LEARNERS: frozenset[str] = frozenset({"sgim-acts"})
 
 Choice = Literal["unreached", "random", "cycle"]
 
 
 @runtime_checkable
 class Teacher(Protocol):
-    """Gives a demonstration when the learner's schedule says one is due."""
+    """Gives demonstrations: when the learner's schedule says one is due (``demonstrate``, SGIM-D)
+    or when the learner asks about a goal (``request``, ``sgim-acts``)."""
 
     #: movements between two demonstrations (paper: 150)
     period: int
     #: the movement count at which the first demonstration is given
     first: int
+    #: what one demonstration costs the learner, in units of one movement (``sgim-acts``)
+    cost: float
+    #: most demonstrations it gives (None: no limit); then it refuses
+    budget: int | None
+    #: demonstrations given so far
+    given: int
+    #: False for an outcome-only teacher: its demonstrations carry no action
+    gives_actions: bool
 
     def demonstrate(self, memory: Memory) -> Demonstration | None:
         """The next demonstration, seeing the learner's memory; None when it has none to give."""
+        ...
+
+    def request(self, goal: FloatArray, memory: Memory) -> Demonstration | None:
+        """A demonstration for ``goal``: the known one whose outcome is nearest to it; None when
+        out of budget (a refusal)."""
         ...
 
     def state(self) -> dict[str, Any]: ...
@@ -81,8 +100,47 @@ def reached_mask(memory: Memory, targets: FloatArray, radius: FloatArray) -> np.
     return np.asarray(dist[:, 0] <= radius)
 
 
+@dataclass(frozen=True)
+class Knowledge:
+    """What makes a teacher less than omniscient (module docstring).
+
+    ``noise_sd``: Gaussian noise of this standard deviation on each coordinate of a demonstrated
+    action, ``a = clip_A(a_i + N(0, noise_sd^2 I))`` (``motor_space`` needed to clip);
+    ``region``: the boxes of the outcome space it knows (a specialist: it keeps the
+    demonstrations whose ``y_demo`` lies in one of them; None: all); ``outcome_only``: it shows
+    ``y_demo`` and no action; ``cost``, ``budget``: see ``Teacher``.
+    """
+
+    noise_sd: float = 0.0
+    region: tuple[Box, ...] | None = None
+    outcome_only: bool = False
+    cost: float = 1.0
+    budget: int | None = None
+    motor_space: Box | None = None
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.noise_sd) and self.noise_sd >= 0):
+            raise ValueError(f"noise_sd must be a finite number >= 0, got {self.noise_sd!r}")
+        if self.noise_sd > 0 and self.motor_space is None:
+            raise ValueError("noise_sd > 0 needs the motor space (to clip noisy actions)")
+        if not (math.isfinite(self.cost) and self.cost >= 0):
+            raise ValueError(f"cost must be a finite number >= 0, got {self.cost!r}")
+        if self.budget is not None and self.budget < 0:
+            raise ValueError(f"budget must be >= 0, got {self.budget!r}")
+        if self.region is not None and not self.region:
+            raise ValueError("region must hold at least one box")
+
+    def knows(self, outcomes: FloatArray) -> np.ndarray:
+        """Whether each outcome lies in one of the region's (closed) boxes."""
+        y = np.atleast_2d(outcomes)
+        if self.region is None:
+            return np.ones(len(y), dtype=bool)
+        return np.any([box.contains(y) for box in self.region], axis=0)
+
+
 class _Chooser:
-    """Demonstrations ``(actions, outcomes)`` and the ``choice`` rule (module docstring)."""
+    """Demonstrations ``(actions, outcomes)``, the ``choice`` rule (module docstring) and the
+    teacher's limits (``Knowledge``)."""
 
     def __init__(
         self,
@@ -95,6 +153,7 @@ class _Chooser:
         first: int,
         choice: Choice,
         repeat: bool,
+        knowledge: Knowledge | None = None,
     ) -> None:
         if int(period) != period or period < 1:
             raise ValueError(f"period must be an integer >= 1, got {period!r}")
@@ -104,22 +163,39 @@ class _Chooser:
             raise ValueError(f"choice must be unreached, random or cycle, got {choice!r}")
         if len(actions) == 0 or len(actions) != len(outcomes) or len(radius) != len(actions):
             raise ValueError("a teacher needs a non-empty, consistent set of demonstrations")
-        self.actions = np.array(actions, dtype=float)
-        self.outcomes = np.array(outcomes, dtype=float)
-        self.radius = np.array(radius, dtype=float)
+        self.knowledge = knowledge or Knowledge()
+        known = self.knowledge.knows(np.asarray(outcomes, dtype=float))
+        if not np.any(known):
+            raise ValueError("region: none of the teacher's demonstrations lies in its region")
+        #: index in the full set of each known demonstration
+        self.sources = np.flatnonzero(known)
+        self.actions = np.array(actions, dtype=float)[known]
+        self.outcomes = np.array(outcomes, dtype=float)[known]
+        self.radius = np.array(radius, dtype=float)[known]
         self.rng = rng
         self.period = int(period)
         self.first = int(first)
         self.choice: Choice = choice
         self.repeat = bool(repeat)
-        self.cursor = 0  #: demonstrations given so far
-        for arr in (self.actions, self.outcomes, self.radius):
+        self.cost = float(self.knowledge.cost)
+        self.budget = self.knowledge.budget
+        self.gives_actions = not self.knowledge.outcome_only
+        self.cursor = 0  #: demonstrations chosen by ``demonstrate`` so far
+        self.given = 0  #: demonstrations given (``demonstrate`` and ``request``)
+        for arr in (self.actions, self.outcomes, self.radius, self.sources):
             arr.setflags(write=False)
 
     def __len__(self) -> int:
         return int(self.actions.shape[0])
 
+    @property
+    def available(self) -> bool:
+        """Whether it still has budget."""
+        return self.budget is None or self.given < self.budget
+
     def demonstrate(self, memory: Memory) -> Demonstration | None:
+        if not self.available:
+            return None
         n = len(self)
         if self.choice == "cycle":
             if not self.repeat and self.cursor >= n:
@@ -132,14 +208,35 @@ class _Chooser:
             pool = unreached if len(unreached) else np.arange(n)
             i = int(pool[self.rng.integers(len(pool))])
         self.cursor += 1
-        return Demonstration(self.actions[i].copy(), self.outcomes[i].copy(), source=i)
+        return self._give(i)
+
+    def request(self, goal: FloatArray, memory: Memory) -> Demonstration | None:
+        if not self.available:
+            return None
+        g = np.asarray(goal, dtype=float).reshape(-1)
+        i = int(np.argmin(np.sum((self.outcomes - g) ** 2, axis=1)))  # first among ties
+        return self._give(i, request=g.copy())
+
+    def _give(self, i: int, request: FloatArray | None = None) -> Demonstration:
+        self.given += 1
+        k = self.knowledge
+        action: FloatArray | None = None
+        if not k.outcome_only:
+            action = self.actions[i].copy()
+            if k.noise_sd > 0:
+                assert k.motor_space is not None
+                noisy = action + self.rng.normal(0.0, k.noise_sd, size=action.shape)
+                action = k.motor_space.clip(noisy)
+        source = int(self.sources[i])
+        return Demonstration(action, self.outcomes[i].copy(), source=source, request=request)
 
     def state(self) -> dict[str, Any]:
-        return {"rng": rng_state(self.rng), "cursor": self.cursor}
+        return {"rng": rng_state(self.rng), "cursor": self.cursor, "given": self.given}
 
     def load_state(self, state: dict[str, Any]) -> None:
         set_rng_state(self.rng, state["rng"])
         self.cursor = int(state["cursor"])
+        self.given = int(state.get("given", self.cursor))
 
 
 class ScriptedTeacher(_Chooser):
@@ -154,6 +251,7 @@ class ScriptedTeacher(_Chooser):
         first: int = 0,
         choice: Choice = "unreached",
         radius: float | None = None,
+        knowledge: Knowledge | None = None,
     ) -> None:
         r = teaching.radius if radius is None else np.full(len(teaching), float(radius))
         super().__init__(
@@ -165,6 +263,7 @@ class ScriptedTeacher(_Chooser):
             first=first,
             choice=choice,
             repeat=True,
+            knowledge=knowledge,
         )
         self.teaching = teaching
 
@@ -184,6 +283,7 @@ class FileTeacher(_Chooser):
         choice: Choice = "cycle",
         repeat: bool = True,
         path: str = "",
+        knowledge: Knowledge | None = None,
     ) -> None:
         a = np.asarray(actions, dtype=float)
         if not radius > 0:
@@ -197,6 +297,7 @@ class FileTeacher(_Chooser):
             first=first,
             choice=choice,
             repeat=repeat,
+            knowledge=knowledge,
         )
         self.path = path
 
@@ -374,8 +475,26 @@ class TeacherParams:
     outcome_tolerance: float = 0.0
     #: ``cycle``: start again after the last demonstration
     repeat: bool = True
+    #: a noisy teacher: standard deviation of the Gaussian noise on each action coordinate
+    noise_sd: float = 0.0
+    #: a specialist: the outcome boxes ``[[low...], [high...]]`` it knows (None: all)
+    region: tuple[tuple[tuple[float, ...], tuple[float, ...]], ...] | None = None
+    #: shows the outcome only, not the action ("a different body"; only ``sgim-acts``)
+    outcome_only: bool = False
+    #: cost of one demonstration, in movements (``sgim-acts``)
+    cost: float = 1.0
+    #: most demonstrations it gives; None: no limit
+    budget: int | None = None
 
     def __post_init__(self) -> None:
+        if not (math.isfinite(self.noise_sd) and self.noise_sd >= 0):
+            raise ValueError(f"noise_sd must be >= 0, got {self.noise_sd}")
+        if not (math.isfinite(self.cost) and self.cost >= 0):
+            raise ValueError(f"cost must be >= 0, got {self.cost}")
+        if self.budget is not None and self.budget < 0:
+            raise ValueError(f"budget must be >= 0, got {self.budget}")
+        if self.region is not None and not self.region:
+            raise ValueError("region must hold at least one box [[low...], [high...]]")
         if self.period < 1:
             raise ValueError(f"period must be >= 1, got {self.period}")
         if self.first < 0:
@@ -399,38 +518,90 @@ def make_teacher(
 
     Bad parameters or files raise ``ConfigError`` naming ``teacher.<field>``.
     """
+    if learner in ACTIVE_LEARNERS:
+        raise ConfigError(f"teacher: learner {learner!r} takes named teachers (make_teachers)")
     if learner not in TEACHING_LEARNERS:
         if params:
             raise ConfigError(f"teacher: learner {learner!r} takes no teacher, got {params!r}")
         return None
     p = build_dataclass(TeacherParams, params, "teacher")
-    if p.kind == "file":
-        assert p.file is not None
-        radius = p.radius
-        if radius is None:
-            cell = env.outcome_space.size / np.asarray(TEACHING_GRID, dtype=float)
-            radius = float(np.linalg.norm(cell) / 2.0)
-        return FileTeacher.from_file(
-            p.file,
-            env.motor_space,
-            env.outcome_space,
+    if p.outcome_only:
+        raise ConfigError(
+            f"teacher.outcome_only: {learner} imitates demonstrated actions; an outcome-only "
+            "teacher can only be emulated (learner sgim-acts)"
+        )
+    return _build_teacher(p, env, rng, "teacher")
+
+
+def make_teachers(
+    params: dict[str, Any], env: Environment, rng: np.random.Generator
+) -> dict[str, Teacher]:
+    """The named teachers of an active learner: ``params`` maps a name to a ``TeacherParams``
+    table (``teacher.A.region = ...``). Teacher ``i`` (in table order) draws from the ``i``-th
+    child of ``rng`` (``Generator.spawn``)."""
+    if not isinstance(params, dict) or not params:
+        raise ConfigError(
+            "teacher: sgim-acts needs a table of named teachers, e.g. teacher.A.kind = 'scripted'"
+        )
+    out: dict[str, Teacher] = {}
+    for (name, table), child in zip(params.items(), rng.spawn(len(params)), strict=True):
+        if not isinstance(table, dict):
+            raise ConfigError(f"teacher.{name}: expected a table of teacher options, got {table!r}")
+        p = build_dataclass(TeacherParams, table, f"teacher.{name}")
+        out[str(name)] = _build_teacher(p, env, child, f"teacher.{name}")
+    return out
+
+
+def _build_teacher(
+    p: TeacherParams, env: Environment, rng: np.random.Generator, where: str
+) -> Teacher:
+    try:
+        region = None
+        if p.region is not None:
+            region = tuple(Box(low, high) for low, high in p.region)
+        knowledge = Knowledge(
+            noise_sd=p.noise_sd,
+            region=region,
+            outcome_only=p.outcome_only,
+            cost=p.cost,
+            budget=p.budget,
+            motor_space=env.motor_space,
+        )
+        if p.kind == "file":
+            assert p.file is not None
+            radius = p.radius
+            if radius is None:
+                cell = env.outcome_space.size / np.asarray(TEACHING_GRID, dtype=float)
+                radius = float(np.linalg.norm(cell) / 2.0)
+            a, y = load_demonstrations(
+                p.file, env.motor_space, env.outcome_space, p.outcome_tolerance
+            )
+            return FileTeacher(
+                a,
+                y,
+                rng,
+                path=p.file,
+                radius=radius,
+                period=p.period,
+                first=p.first,
+                choice=p.choice or "cycle",
+                repeat=p.repeat,
+                knowledge=knowledge,
+            )
+        teaching = _teaching_set(p, env)
+        return ScriptedTeacher(
+            teaching,
             rng,
-            outcome_tolerance=p.outcome_tolerance,
-            radius=radius,
             period=p.period,
             first=p.first,
-            choice=p.choice or "cycle",
-            repeat=p.repeat,
+            choice=p.choice or "unreached",
+            radius=p.radius,
+            knowledge=knowledge,
         )
-    teaching = _teaching_set(p, env)
-    return ScriptedTeacher(
-        teaching,
-        rng,
-        period=p.period,
-        first=p.first,
-        choice=p.choice or "unreached",
-        radius=p.radius,
-    )
+    except ConfigError:
+        raise
+    except ValueError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
 
 
 def _teaching_set(p: TeacherParams, env: Environment) -> TeachingSet:

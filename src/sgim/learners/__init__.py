@@ -1,4 +1,4 @@
-"""Learners with ask/tell: random babbling, SAGG-RIAC (and SGIM-D, demonstrations only).
+"""Learners with ask/tell: random babbling, SAGG-RIAC (and SGIM-D, demonstrations only, SGIM-ACTS).
 
 ``make_learner(name, context, params)`` builds one by name from a dict of hyperparameters.
 """
@@ -77,7 +77,9 @@ def make_learner(
 
 
 def _register_teaching_learners() -> None:
-    """SGIM-D and demos-only live in ``sgim.learners.sgim_d``, which imports this module."""
-    from sgim.learners import sgim_d
+    """SGIM-D, demos-only (``sgim.learners.sgim_d``) and SGIM-ACTS (``sgim.learners.sgim_acts``)
+    import this module, so they are registered on first use."""
+    from sgim.learners import sgim_acts, sgim_d
 
     LEARNERS.update(sgim_d.FACTORIES)
+    LEARNERS.update(sgim_acts.FACTORIES)

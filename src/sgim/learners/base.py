@@ -28,16 +28,25 @@ class Strategy(IntEnum):
     EXPLORE = 1  #: goal-directed exploration regime: a random action (SPEC §2)
     EXPLOIT = 2  #: goal-directed exploitation regime: the inverse model (SPEC §2)
     IMITATE = 3  #: a small variation of a demonstrated action (SPEC §4)
+    EMULATE = 4  #: the learner's own low level aimed at a demonstrated outcome (``sgim-acts``)
 
 
 @dataclass(frozen=True)
 class Demonstration:
-    """A teacher's example ``(a_demo, y_demo)`` (paper §4.3)."""
+    """A teacher's example ``(a_demo, y_demo)`` (paper §4.3).
 
-    action: FloatArray
+    ``action`` is None for a teacher that shows only the outcome (``outcome_only``: "a different
+    body"), so that only emulation is possible.
+    """
+
+    action: FloatArray | None
     outcome: FloatArray
     #: index in the teaching set it came from, -1 if none
     source: int = -1
+    #: index of the teacher among the learner's teachers (``sgim-acts``), -1 if there is one
+    teacher: int = -1
+    #: the goal the learner asked about (``sgim-acts``), None when the teacher chose
+    request: FloatArray | None = None
 
 
 @dataclass(frozen=True)

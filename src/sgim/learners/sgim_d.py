@@ -112,6 +112,14 @@ class DemosOnlyParams:
         _check_imitation(self.imitations, self.epsilon)
 
 
+def imitation_variations(
+    actions: FloatArray, epsilon: float, motor_space: Box, rng: np.random.Generator
+) -> FloatArray:
+    """``clip_A(a + u)``, ``u ~ U(-epsilon, epsilon)`` per dimension (SPEC §4)."""
+    u = rng.uniform(-epsilon, epsilon, size=actions.shape)
+    return motor_space.clip(actions + u)
+
+
 class Tutoring:
     """The teacher's schedule, the demonstrations received and the pending imitation block."""
 
@@ -154,6 +162,8 @@ class Tutoring:
         demo = self.teacher.demonstrate(memory)
         if demo is None:
             return None
+        if demo.action is None:
+            raise ValueError("SGIM-D imitates actions; an outcome-only teacher gave none")
         a = np.asarray(demo.action, dtype=float).reshape(-1)
         y = np.asarray(demo.outcome, dtype=float).reshape(-1)
         demo = Demonstration(a, y, int(demo.source))
@@ -168,8 +178,7 @@ class Tutoring:
 
     def variations(self, actions: FloatArray, rng: np.random.Generator) -> FloatArray:
         """``clip_A(a + u)``, ``u ~ U(-epsilon, epsilon)`` per dimension."""
-        u = rng.uniform(-self.epsilon, self.epsilon, size=actions.shape)
-        return self.motor_space.clip(actions + u)
+        return imitation_variations(actions, self.epsilon, self.motor_space, rng)
 
     def take_pending(self, n_max: int) -> Proposal:
         # never past the next demonstration, which cancels the rest of the block: the schedule
@@ -298,6 +307,7 @@ class SgimD:
                 _, idx = self.memory.nearest_outcomes(y, 1)
                 y_c = self.memory.outcomes[int(np.asarray(idx).reshape(-1)[0])]
             gamma = float(competence(y, y_c, rest, eps_sim=self.params.eps_sim))
+        assert demo.action is not None  # Tutoring.receive refuses outcome-only demonstrations
         self.memory.add(demo.action[None, :], y[None, :])
         self.interest.update(y, gamma)
 
@@ -359,6 +369,7 @@ class DemosOnly:
         return self.tutoring.teacher
 
     def emulate(self, demo: Demonstration) -> None:
+        assert demo.action is not None  # Tutoring.receive refuses outcome-only demonstrations
         self.memory.add(demo.action[None, :], demo.outcome[None, :])
 
     def ask(self, n_max: int = 1) -> Proposal:

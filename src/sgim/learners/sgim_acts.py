@@ -1,0 +1,510 @@
+"""SGIM-ACTS: a learner that chooses when to ask, whom to ask and how to learn (docs/sgim_acts.md).
+
+Beyond the paper (its §6 future work; after Nguyen & Oudeyer's SGIM-ACTS, 2012). SAGG-RIAC
+(``sgim.learners.sagg_riac``) is used by composition: its memory, its region tree and its low
+level ``SaggRiac.reach(goal) -> (action, Strategy)``. Each **episode** the learner picks a
+strategy ``s`` and a goal ``g``:
+
+- ``s = autonomous``: ``imitations`` movements ``SaggRiac.reach(g)`` (SAGG-RIAC's low level);
+- ``s = mimicry of teacher i``: it asks teacher ``i`` about ``g``; the teacher answers with a
+  demonstration ``(a_d, y_d)`` (its known outcome nearest to ``g``) or refuses (out of budget);
+  then ``imitations`` movements ``clip_A(a_d + u)``, ``u ~ U(-epsilon, epsilon)^n_a``;
+- ``s = emulation of teacher i``: the same request, then ``imitations`` movements
+  ``SaggRiac.reach(y_d)``: the learner's own means aimed at the shown outcome (the only way to
+  use an outcome-only teacher).
+
+Every movement of the episode is an attempt at ``g`` (its competence goes to the region tree).
+Demonstrations never enter memory: what the learner stores are its own movements.
+
+**Progress of an episode** ``e`` (goal ``g_e``): with ``γ_M(g) = γ(g, y_c)``, ``y_c`` the
+outcome in memory nearest to ``g`` (``γ = -1`` with an empty memory; SPEC §1),
+
+    Δ_e = γ_{M after e}(g_e) - γ_{M before e}(g_e)  >= 0,
+    c_e = n_e * movement_cost + (teacher cost if a demonstration was given),
+
+``n_e`` the movements of the episode. **Interest** of strategy ``s`` in region ``R`` (a leaf of
+SAGG-RIAC's tree), over ``W(s, R)`` = the last ``window`` episodes of ``s`` whose goal lies in
+``R``:
+
+    I(s, R) = Σ_{e in W(s, R)} Δ_e / Σ_{e in W(s, R)} c_e,
+
+progress per unit of cost. A pair with no episode has ``I = 0`` (it is reached through the
+random choices below), except that a strategy never tried has ``I = +inf`` everywhere (each is
+tried once). A strategy whose teacher is out of budget (it refused) is no longer available.
+
+**Choice** (SAGG-RIAC's share of random choices kept, ``interest.mode_probabilities[1]``): with
+that probability the goal is uniform in the task space and ``s`` is drawn with probability
+``∝ 1 / c̄(s)``, ``c̄(s)`` the expected cost of an episode of ``s`` (each strategy gets the same
+expected share of what is spent at random; ``GoalMode.RANDOM``); otherwise a pair ``(s, R)``
+is drawn with probability ``∝ I(s, R)`` over all available pairs and ``g`` is uniform in
+``R`` (``GoalMode.INTEREST``). Pairs of infinite interest are drawn uniformly before any other; all zero: uniformly.
+
+``state()``/``load_state()`` (``STATE_VERSION``) hold everything, so a run resumes exactly.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from sgim.competence import competence
+from sgim.config import ConfigError, build_dataclass
+from sgim.envs.base import Outcomes
+from sgim.interest import GoalMode, InterestModel
+from sgim.learners import LearnerContext, LearnerFactory
+from sgim.learners.base import Demonstration, Learner, Proposal, Strategy, codes
+from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
+from sgim.learners.sgim_d import imitation_variations
+from sgim.memory import Memory
+from sgim.spaces import Box, FloatArray
+
+if TYPE_CHECKING:
+    from sgim.teachers import Teacher
+
+__all__ = [
+    "FACTORIES",
+    "STATE_VERSION",
+    "Kind",
+    "SgimActs",
+    "SgimActsParams",
+    "choose_pair",
+    "leaf_index",
+    "strategy_interest",
+]
+
+STATE_VERSION = 1
+
+
+class Kind(IntEnum):
+    """The three ways to learn (a strategy is a kind and, unless autonomous, a teacher)."""
+
+    AUTONOMOUS = 0
+    MIMICRY = 1
+    EMULATION = 2
+
+
+@dataclass(frozen=True)
+class SgimActsParams(SaggRiacParams):
+    """SAGG-RIAC's parameters plus the strategy choice's (module docstring)."""
+
+    #: movements of an episode (autonomous, mimicry or emulation)
+    imitations: int = 10
+    #: half-width of the uniform action noise of a mimicry movement
+    epsilon: float = 0.05
+    #: episodes per (strategy, region) in the interest
+    window: int = 5
+    #: cost of one movement (a teacher's cost is in the same unit)
+    movement_cost: float = 1.0
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        if self.imitations < 1:
+            raise ValueError(f"imitations must be >= 1, got {self.imitations}")
+        if not 0.0 <= self.epsilon <= 1.0:
+            raise ValueError(f"epsilon must be in [0, 1], got {self.epsilon}")
+        if self.window < 1:
+            raise ValueError(f"window must be >= 1, got {self.window}")
+        if not self.movement_cost > 0:
+            raise ValueError(f"movement_cost must be > 0, got {self.movement_cost}")
+
+
+def strategy_interest(deltas: FloatArray, costs: FloatArray, window: int) -> float:
+    """``Σ Δ / Σ c`` over the last ``window`` entries (time order); NaN when there are none."""
+    d = np.asarray(deltas, dtype=float)[-window:]
+    c = np.asarray(costs, dtype=float)[-window:]
+    if d.size == 0:
+        return float("nan")
+    total = float(c.sum())
+    return float(d.sum()) / total if total > 0 else float("inf")
+
+
+def choose_pair(interest: FloatArray, rng: np.random.Generator) -> tuple[int, ...]:
+    """An index of ``interest`` (any shape) drawn with probability ``∝ interest``; entries of
+    ``+inf`` uniformly first; all zero: uniformly among all. NaN or negative entries are 0
+    (unavailable). One uniform draw from ``rng``."""
+    w = np.nan_to_num(np.asarray(interest, dtype=float).ravel(), nan=0.0, posinf=np.inf)
+    w = np.where(w > 0, w, 0.0)
+    inf = np.isinf(w)
+    if np.any(inf):
+        w = inf.astype(float)
+    elif not w.sum() > 0:
+        w = np.ones_like(w)
+    cum = np.cumsum(w)
+    k = int(np.searchsorted(cum, rng.random() * cum[-1], side="right"))
+    k = min(k, int(np.flatnonzero(w > 0)[-1]))
+    return tuple(int(i) for i in np.unravel_index(k, np.shape(interest)))
+
+
+def leaf_index(goals: FloatArray, low: FloatArray, high: FloatArray, space: Box) -> np.ndarray:
+    """The leaf of each goal ``(E, d)`` among leaves ``low, high`` ``(L, d)``, routed as the
+    region tree routes (``x <= cut`` goes left: a leaf holds ``low < x <= high``, closed at the
+    task space's lower edge); goals are clipped into the task space first."""
+    g = space.clip(np.atleast_2d(goals))[:, None, :]
+    above = (g > low[None]) | (low[None] <= space.low[None, None, :])
+    member = np.all(above & (g <= high[None]), axis=2)
+    return np.asarray(np.argmax(member, axis=1), dtype=np.int64)
+
+
+class SgimActs:
+    """The active learner of the module docstring."""
+
+    name = "sgim-acts"
+
+    def __init__(
+        self,
+        *,
+        motor_space: Box,
+        task_space: Box,
+        rest_outcome: FloatArray,
+        rng: np.random.Generator,
+        teachers: Mapping[str, Teacher] | None,
+        params: SgimActsParams | None = None,
+    ) -> None:
+        if not teachers:
+            raise ConfigError("teacher: sgim-acts needs named teachers (teacher.<name>.<option>)")
+        self.params = params or SgimActsParams()
+        self.sagg = SaggRiac(
+            motor_space=motor_space,
+            task_space=task_space,
+            rest_outcome=rest_outcome,
+            rng=rng,
+            params=self.params,
+        )
+        self.teacher_names = [str(n) for n in teachers]
+        self.teachers: list[Teacher] = list(teachers.values())
+        #: ``(kind, teacher index)``; autonomous first, then per teacher mimicry (if it gives
+        #: actions) and emulation
+        self.strategies: list[tuple[Kind, int]] = [(Kind.AUTONOMOUS, -1)]
+        for i, t in enumerate(self.teachers):
+            if t.gives_actions:
+                self.strategies.append((Kind.MIMICRY, i))
+            self.strategies.append((Kind.EMULATION, i))
+        n_y = task_space.dim
+        # episodes, in time order
+        self.ep_goal = np.zeros((0, n_y))
+        self.ep_strategy = np.zeros(0, dtype=np.int64)
+        self.ep_delta = np.zeros(0)
+        self.ep_cost = np.zeros(0)
+        self.refused = np.zeros(len(self.teachers), dtype=bool)
+        self.refusals = 0
+        self._reset_episode()
+        self._leaf_low = np.zeros((0, n_y))
+        self._leaf_high = np.zeros((0, n_y))
+        self.ep_leaf = np.zeros(0, dtype=np.int64)
+        self._own = np.zeros((len(self.strategies), 0))
+        self._overall = np.zeros(len(self.strategies))
+        self._sync_regions(force=True)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def memory(self) -> Memory:
+        return self.sagg.memory
+
+    @memory.setter
+    def memory(self, value: Memory) -> None:
+        self.sagg.memory = value
+
+    @property
+    def interest_model(self) -> InterestModel:
+        return self.sagg.interest
+
+    @property
+    def rng(self) -> np.random.Generator:
+        return self.sagg.rng
+
+    def strategy_label(self, s: int) -> str:
+        kind, i = self.strategies[s]
+        if kind == Kind.AUTONOMOUS:
+            return "autonomous"
+        return f"{'mimicry' if kind == Kind.MIMICRY else 'emulation'} {self.teacher_names[i]}"
+
+    # ------------------------------------------------------------------ interest
+    def _reset_episode(self) -> None:
+        n_a, n_y = self.sagg.motor_space.dim, self.sagg.task_space.dim
+        self.cur_goal = np.full(n_y, np.nan)
+        self.cur_strategy = -1
+        self.cur_mode = int(GoalMode.NONE)
+        self.cur_before = 0.0
+        self.cur_after = 0.0
+        self.cur_movements = 0
+        self.cur_demo = False
+        self.pending = np.zeros((0, n_a))  #: mimicry actions not yet proposed
+        self.emulations = 0  #: emulation movements not yet proposed
+        self.autonomous = 0  #: autonomous movements not yet proposed
+        self.target = np.full(n_y, np.nan)  #: the shown outcome emulation aims at
+        self.undelivered: list[Demonstration] = []
+
+    def _sync_regions(self, force: bool = False) -> bool:
+        """Regions = the tree's leaves; on a split every episode is routed again and every
+        interest recomputed. Returns whether that happened."""
+        leaves = self.sagg.interest.leaves()
+        if not force and len(leaves) == self._leaf_low.shape[0]:
+            return False
+        space = self.sagg.task_space
+        self._leaf_low = np.array([r.box.low for r in leaves]).reshape(len(leaves), space.dim)
+        self._leaf_high = np.array([r.box.high for r in leaves]).reshape(len(leaves), space.dim)
+        self.ep_leaf = leaf_index(self.ep_goal, self._leaf_low, self._leaf_high, space)
+        n_s = len(self.strategies)
+        self._own = np.full((n_s, len(leaves)), np.nan)
+        self._overall = np.full(n_s, np.nan)
+        w = self.params.window
+        order = np.lexsort((np.arange(len(self.ep_leaf)), self.ep_leaf, self.ep_strategy))
+        key = self.ep_strategy[order] * len(leaves) + self.ep_leaf[order]
+        starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]]) if len(key) else np.zeros(0)
+        ends = np.r_[starts[1:], len(key)] if len(key) else np.zeros(0)
+        for a, b in zip(starts.astype(int), ends.astype(int), strict=True):
+            idx = order[a:b]
+            st, leaf = int(self.ep_strategy[idx[0]]), int(self.ep_leaf[idx[0]])
+            self._own[st, leaf] = strategy_interest(self.ep_delta[idx], self.ep_cost[idx], w)
+        for st in range(n_s):
+            mine = self.ep_strategy == st
+            self._overall[st] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
+        return True
+
+    def interests(self) -> FloatArray:
+        """``I(s, R)``, shape ``(strategies, leaves)`` (module docstring); unavailable
+        strategies 0."""
+        fallback = np.where(np.isnan(self._overall), np.inf, 0.0)
+        out = np.where(np.isnan(self._own), fallback[:, None], self._own)
+        for s, (kind, i) in enumerate(self.strategies):
+            if kind != Kind.AUTONOMOUS and self.refused[i]:
+                out[s] = 0.0
+        return np.asarray(out, dtype=float)
+
+    def expected_cost(self, s: int) -> float:
+        """``c̄(s)``: movements of an episode of ``s`` times ``movement_cost``, plus the teacher's
+        cost for a social strategy."""
+        kind, i = self.strategies[s]
+        p = self.params
+        if kind == Kind.AUTONOMOUS:
+            return p.imitations * p.movement_cost
+        return p.imitations * p.movement_cost + self.teachers[i].cost
+
+    def random_weights(self) -> FloatArray:
+        """Random choice of a strategy: ``∝ 1 / c̄(s)`` over the available ones (each strategy
+        gets the same expected share of the cost spent at random)."""
+        w = np.array([1.0 / self.expected_cost(s) for s in range(len(self.strategies))])
+        for s, (kind, i) in enumerate(self.strategies):
+            if kind != Kind.AUTONOMOUS and self.refused[i]:
+                w[s] = 0.0
+        return w
+
+    def record_episode(self, goal: FloatArray, strategy: int, delta: float, cost: float) -> None:
+        """Add one finished episode and update the interests (also used by tests)."""
+        g = np.asarray(goal, dtype=float).reshape(1, -1)
+        s = int(strategy)
+        self.ep_goal = np.concatenate([self.ep_goal, g])
+        self.ep_strategy = np.concatenate([self.ep_strategy, [s]])
+        self.ep_delta = np.concatenate([self.ep_delta, [float(delta)]])
+        self.ep_cost = np.concatenate([self.ep_cost, [float(cost)]])
+        if self._sync_regions():
+            return
+        leaf = leaf_index(g, self._leaf_low, self._leaf_high, self.sagg.task_space)
+        self.ep_leaf = np.concatenate([self.ep_leaf, leaf])
+        w = self.params.window
+        mine = np.flatnonzero(self.ep_strategy == s)
+        self._overall[s] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
+        here = mine[self.ep_leaf[mine] == leaf[0]]
+        self._own[s, leaf[0]] = strategy_interest(self.ep_delta[here], self.ep_cost[here], w)
+
+    def _competence_now(self, goal: FloatArray) -> float:
+        """``γ_M(g)``: competence of the outcome in memory nearest to ``g``."""
+        rest = self.sagg.rest_outcome
+        if len(self.memory) == 0:
+            y_c = rest
+        else:
+            _, idx = self.memory.nearest_outcomes(goal, 1)
+            y_c = self.memory.outcomes[int(np.asarray(idx).reshape(-1)[0])]
+        return float(competence(goal, y_c, rest, eps_sim=self.params.eps_sim))
+
+    # ------------------------------------------------------------------ ask / tell
+    def _choose(self) -> tuple[int, FloatArray, GoalMode]:
+        rng, space = self.rng, self.sagg.task_space
+        interest = self.interests()
+        p_random = self.sagg.params.interest.mode_probabilities[1]
+        if rng.random() < p_random:
+            goal = rng.uniform(space.low, space.high)
+            (s,) = choose_pair(self.random_weights(), rng)
+            return s, goal, GoalMode.RANDOM
+        s, leaf = choose_pair(interest, rng)
+        goal = rng.uniform(self._leaf_low[leaf], self._leaf_high[leaf])
+        return s, goal, GoalMode.INTEREST
+
+    def _start_episode(self) -> None:
+        while True:
+            s, goal, mode = self._choose()
+            kind, i = self.strategies[s]
+            demo = None
+            if kind != Kind.AUTONOMOUS:
+                demo = self.teachers[i].request(goal, self.memory)
+                if demo is None:  # out of budget: a refusal, and no more requests to it
+                    self.refused[i] = True
+                    self.refusals += 1
+                    continue
+            break
+        self.cur_goal, self.cur_strategy, self.cur_mode = goal, s, int(mode)
+        self.cur_before = self.cur_after = self._competence_now(goal)
+        self.cur_movements, self.cur_demo = 0, demo is not None
+        if demo is None:
+            self.autonomous = self.params.imitations
+            return
+        d = Demonstration(
+            None if demo.action is None else np.asarray(demo.action, dtype=float),
+            np.asarray(demo.outcome, dtype=float),
+            source=int(demo.source),
+            teacher=i,
+            request=goal.copy(),
+        )
+        self.undelivered.append(d)
+        k = self.params.imitations
+        if kind == Kind.MIMICRY:
+            assert d.action is not None
+            block = np.repeat(d.action[None, :], k, axis=0)
+            self.pending = imitation_variations(
+                block, self.params.epsilon, self.sagg.motor_space, self.rng
+            )
+        else:
+            self.emulations, self.target = k, d.outcome.copy()
+
+    def ask(self, n_max: int = 1) -> Proposal:
+        if self.cur_strategy < 0:
+            self._start_episode()
+        g = self.cur_goal
+        if len(self.pending):
+            b = min(max(1, n_max), len(self.pending))
+            actions, self.pending = self.pending[:b], self.pending[b:]
+            strategy = Strategy.IMITATE
+        elif self.emulations:
+            action, _ = self.sagg.reach(self.target)
+            actions, b, strategy = action[None, :], 1, Strategy.EMULATE
+            self.emulations -= 1
+        else:
+            action, strategy = self.sagg.reach(g)
+            actions, b = action[None, :], 1
+            self.autonomous -= 1
+        demos, self.undelivered = tuple(self.undelivered), []
+        return Proposal(
+            actions=actions,
+            goals=np.repeat(g[None, :], b, axis=0),
+            strategy=codes(strategy, b),
+            goal_mode=codes(self.cur_mode, b),
+            demonstrations=demos,
+        )
+
+    def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray:
+        gamma = self.sagg.tell(proposal, outcomes)
+        ok = outcomes.ok
+        if np.any(ok):
+            self.cur_after = max(self.cur_after, float(np.max(gamma[ok])))
+        self.cur_movements += len(proposal)
+        if not len(self.pending) and not self.emulations and not self.autonomous:
+            kind, i = self.strategies[self.cur_strategy]
+            cost = self.cur_movements * self.params.movement_cost
+            if self.cur_demo:
+                cost += self.teachers[i].cost
+            self.record_episode(
+                self.cur_goal, self.cur_strategy, self.cur_after - self.cur_before, cost
+            )
+            self._reset_episode()
+        return gamma
+
+    def infer(self, goals: FloatArray) -> FloatArray:
+        return self.sagg.infer(goals)
+
+    # ------------------------------------------------------------------ state
+    def state(self) -> dict[str, Any]:
+        n_a, n_y = self.sagg.motor_space.dim, self.sagg.task_space.dim
+        und = self.undelivered
+        return {
+            "version": STATE_VERSION,
+            "sagg": self.sagg.state(),
+            "teachers": {str(i): t.state() for i, t in enumerate(self.teachers)},
+            "ep_goal": self.ep_goal.copy(),
+            "ep_strategy": self.ep_strategy.copy(),
+            "ep_delta": self.ep_delta.copy(),
+            "ep_cost": self.ep_cost.copy(),
+            "refused": self.refused.copy(),
+            "refusals": self.refusals,
+            "episode": {
+                "goal": self.cur_goal.tolist(),
+                "strategy": self.cur_strategy,
+                "mode": self.cur_mode,
+                "before": self.cur_before,
+                "after": self.cur_after,
+                "movements": self.cur_movements,
+                "demo": self.cur_demo,
+                "emulations": self.emulations,
+                "autonomous": self.autonomous,
+                "target": self.target.tolist(),
+            },
+            "pending": self.pending.copy(),
+            "undelivered_actions": np.array(
+                [np.full(n_a, np.nan) if d.action is None else d.action for d in und]
+            ).reshape(len(und), n_a),
+            "undelivered_outcomes": np.array([d.outcome for d in und]).reshape(len(und), n_y),
+            "undelivered_info": np.array(
+                [[d.source, d.teacher] for d in und], dtype=np.int64
+            ).reshape(len(und), 2),
+            "undelivered_request": np.array(
+                [np.full(n_y, np.nan) if d.request is None else d.request for d in und]
+            ).reshape(len(und), n_y),
+        }
+
+    def load_state(self, state: dict[str, Any]) -> None:
+        if state.get("version") != STATE_VERSION:
+            raise ValueError(
+                f"sgim-acts state version must be {STATE_VERSION}, got {state.get('version')!r}"
+            )
+        self.sagg.load_state(state["sagg"])
+        for i, t in enumerate(self.teachers):
+            t.load_state(state["teachers"][str(i)])
+        n_a, n_y = self.sagg.motor_space.dim, self.sagg.task_space.dim
+        self.ep_goal = np.asarray(state["ep_goal"], dtype=float).reshape(-1, n_y)
+        self.ep_strategy = np.asarray(state["ep_strategy"], dtype=np.int64).reshape(-1)
+        self.ep_delta = np.asarray(state["ep_delta"], dtype=float).reshape(-1)
+        self.ep_cost = np.asarray(state["ep_cost"], dtype=float).reshape(-1)
+        self.refused = np.asarray(state["refused"], dtype=bool).reshape(len(self.teachers))
+        self.refusals = int(state["refusals"])
+        e = state["episode"]
+        self.cur_goal = np.asarray(e["goal"], dtype=float)
+        self.cur_strategy, self.cur_mode = int(e["strategy"]), int(e["mode"])
+        self.cur_before, self.cur_after = float(e["before"]), float(e["after"])
+        self.cur_movements, self.cur_demo = int(e["movements"]), bool(e["demo"])
+        self.emulations, self.autonomous = int(e["emulations"]), int(e["autonomous"])
+        self.target = np.asarray(e["target"], dtype=float)
+        self.pending = np.asarray(state["pending"], dtype=float).reshape(-1, n_a)
+        ua = np.asarray(state["undelivered_actions"], dtype=float).reshape(-1, n_a)
+        uy = np.asarray(state["undelivered_outcomes"], dtype=float).reshape(-1, n_y)
+        ui = np.asarray(state["undelivered_info"], dtype=np.int64).reshape(-1, 2)
+        ur = np.asarray(state["undelivered_request"], dtype=float).reshape(-1, n_y)
+        self.undelivered = [
+            Demonstration(
+                None if np.isnan(ua[k]).all() else ua[k].copy(),
+                uy[k].copy(),
+                source=int(ui[k, 0]),
+                teacher=int(ui[k, 1]),
+                request=None if np.isnan(ur[k]).all() else ur[k].copy(),
+            )
+            for k in range(len(ui))
+        ]
+        self._sync_regions(force=True)
+
+
+def _sgim_acts(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
+    p = build_dataclass(SgimActsParams, params, "learner")
+    return SgimActs(
+        motor_space=ctx.motor_space,
+        task_space=ctx.task_space,
+        rest_outcome=ctx.rest_outcome,
+        rng=ctx.rng,
+        teachers=ctx.teacher,
+        params=p,
+    )
+
+
+#: learner name -> factory (registered lazily by ``sgim.learners.make_learner``)
+FACTORIES: dict[str, LearnerFactory] = {"sgim-acts": _sgim_acts}
