@@ -13,6 +13,8 @@ not pixels; :mod:`sgim.report` gathers the data from a sweep.
 - F3 (paper Fig. 5): histograms of self-generated goals in the large task space, SAGG-RIAC vs
   SGIM-D, one panel per run, zoomed on the reachable space.
 - F4 (paper Fig. 2): the benchmark and teaching sets (``sgim.plots_sets.plot_sets``).
+- F5 (beyond the paper): the active learner's share of each strategy and teacher over time per
+  specialist region, and error curves with the demonstrations used on a second axis.
 """
 
 from __future__ import annotations
@@ -37,12 +39,16 @@ LABELS = {
     "sagg-riac": "SAGG-RIAC",
     "sgim-d": "SGIM-D",
     "demos-only": "demonstrations only",
+    "sgim-acts": "SGIM-ACTS",
 }
 COLOURS = {
     "random": "tab:gray",
     "sagg-riac": "tab:blue",
     "sgim-d": "tab:red",
     "demos-only": "tab:green",
+    "sgim-acts": "tab:purple",
+    "sgim-d-A": "tab:orange",
+    "sgim-d-B": "tab:brown",
 }
 
 
@@ -244,6 +250,43 @@ def plot_sets_map(
     return ax
 
 
+def plot_active_figure(data: Mapping[str, object], *, fig: Figure | None = None) -> Figure:
+    """F5 (``sgim.report.f5_data``): one stacked-share panel per specialist region (share of
+    movements per strategy over time), and the error curves with the cumulative number of
+    demonstrations used on a second axis (dashed)."""
+    shares = dict(data["shares"])  # type: ignore[call-overload]
+    curves = dict(data["curves"])  # type: ignore[call-overload]
+    edges = np.asarray(data["edges"])
+    n = len(shares) + 1
+    fig = fig or _new_figure(4.6 * n, 3.8)
+    axes = fig.subplots(1, n, squeeze=False)[0]
+    mids = 0.5 * (edges[:-1] + edges[1:])
+    for ax, (region, parts) in zip(axes, shares.items(), strict=False):
+        names = list(parts)
+        ax.stackplot(mids, *[parts[k] for k in names], labels=names, alpha=0.85)
+        ax.set_ylim(0, 1)
+        ax.set_xlabel("movements")
+        ax.set_ylabel("share of movements")
+        ax.set_title(f"goals in {region}'s region", fontsize=9)
+        ax.legend(fontsize=6, loc="upper right")
+    ax = axes[-1]
+    twin = ax.twinx()
+    for k, (name, (mv, err, demos)) in enumerate(curves.items()):
+        colour = COLOURS.get(name, f"C{k}")
+        mean, lo, hi = error_band(err)
+        ax.plot(mv, mean, color=colour, label=f"{label(name)} (n={len(err)})")
+        ax.fill_between(mv, lo, hi, color=colour, alpha=0.15, lw=0)
+        if np.any(demos > 0):
+            twin.plot(mv, np.mean(demos, axis=0), color=colour, ls="--", lw=1)
+    ax.set_xlabel("movements")
+    ax.set_ylabel("mean benchmark error")
+    twin.set_ylabel("demonstrations used (dashed)")
+    ax.legend(fontsize=7)
+    ax.set_title(f"error, {data['space']} task space", fontsize=9)
+    fig.suptitle("F5: the active learner's strategies, and what its demonstrations bought")
+    return fig
+
+
 def zoom_box(benchmark: BenchmarkSet, margin: float = 0.1) -> Box:
     """The benchmark grid's box (the apparent reachable space) widened by ``margin`` per side."""
     box = benchmark.grid.box
@@ -257,6 +300,7 @@ __all__ = [
     "goal_histograms",
     "histogram2d",
     "plot_error_curves",
+    "plot_active_figure",
     "plot_error_figure",
     "plot_goal_histograms",
     "plot_outcome_histograms",

@@ -4,8 +4,8 @@
 ``sweep.json`` (failures, sessions) and the ``benchmark.json``/``teaching.json`` the sweep saved,
 and writes
 
-- ``report.html``: figures F1-F4 embedded as base64 PNG (also written to ``figures/F*.png``),
-  per-condition results, the claims C1-C6
+- ``report.html``: figures F1-F5 embedded as base64 PNG (also written to ``figures/F*.png``),
+  per-condition results, the claims C1-C8
   with verdicts and test numbers (``sgim.stats``), where the time went (each run's
   ``result.json`` ``timing_s``: environment, learner, evaluation, io), failed runs, the preset;
 - ``summary.csv``: one row per run (condition, seed, status, final errors, coverage, times);
@@ -271,10 +271,80 @@ def f3_data(
     return goals, outside
 
 
+F5_BIN = 500
+
+
+def movement_strategies(run: RunRecord) -> tuple[np.ndarray, list[str]]:
+    """Per movement of an active run, the index of its strategy in the returned labels:
+    ``autonomous`` (explore/exploit), ``mimicry <teacher>``, ``emulation <teacher>``; the teacher
+    of a movement is that of the latest demonstration before it."""
+    from sgim.learners.base import Strategy
+
+    t = run.trace
+    names = list((run.config.get("teacher") or {}).keys())
+    labels = ["autonomous"] + [f"{k} {n}" for n in names for k in ("mimicry", "emulation")]
+    code = np.asarray(t["strategy"])
+    dm = np.asarray(t["demo_movement"])
+    dt = np.asarray(t["demo_teacher"])
+    m = np.arange(len(code))
+    last = np.searchsorted(dm, m, side="right") - 1
+    teacher = np.where(last >= 0, dt[np.maximum(last, 0)] if len(dt) else -1, -1)
+    out = np.zeros(len(code), dtype=np.int64)
+    for kind, value in ((0, Strategy.IMITATE), (1, Strategy.EMULATE)):
+        sel = (code == value) & (teacher >= 0)
+        out[sel] = 1 + 2 * teacher[sel] + kind
+    return out, labels
+
+
+def f5_data(
+    runs: Sequence[RunRecord],
+) -> dict[str, Any] | None:
+    """F5: for the active learner (small task space if any, else large), per specialist region
+    the share of movements of each strategy per bin of ``F5_BIN`` movements (mean over runs); and
+    per teaching condition the error curves and the cumulative demonstrations at each evaluation.
+    """
+    groups = group_runs(runs)
+    space = "small" if groups.get((stats.ACTIVE, "small")) else "large"
+    acts = groups.get((stats.ACTIVE, space))
+    if not acts:
+        return None
+    regions = stats.specialist_regions(acts[0])
+    n = min(len(r.trace["strategy"]) for r in acts)
+    edges = np.arange(0, n + F5_BIN, F5_BIN)
+    edges[-1] = min(edges[-1], n)
+    shares: dict[str, dict[str, np.ndarray]] = {}
+    labels: list[str] = []
+    for _, name, boxes in regions:
+        per_run = []
+        for r in acts:
+            idx, labels = movement_strategies(r)
+            inside = stats.in_boxes(np.asarray(r.trace["goals"], dtype=float)[:n], boxes)
+            counts = np.zeros((len(labels), len(edges) - 1))
+            for b in range(len(edges) - 1):
+                sel = inside[edges[b] : edges[b + 1]]
+                ids = idx[edges[b] : edges[b + 1]][sel]
+                if len(ids):
+                    counts[:, b] = np.bincount(ids, minlength=len(labels)) / len(ids)
+            per_run.append(counts)
+        shares[name] = dict(zip(labels, np.mean(per_run, axis=0), strict=True))
+    curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
+    for (label, ts), rs in sorted(groups.items()):
+        if ts != space or not (label == stats.ACTIVE or rs[0].learner in ("sgim-d", "sagg-riac")):
+            continue
+        t = min(len(r.evaluations["movement"]) for r in rs)
+        mv = rs[0].evaluations["movement"][:t]
+        err = np.stack([r.evaluations["mean_error"][:t] for r in rs])
+        demos = np.stack(
+            [np.searchsorted(np.asarray(r.trace["demo_movement"]), mv, side="right") for r in rs]
+        )
+        curves[label] = (mv, err, demos.astype(float))
+    return {"space": space, "edges": edges, "shares": shares, "curves": curves}
+
+
 def make_figures(
     runs: Sequence[RunRecord], benchmark: BenchmarkSet, teaching: TeachingSet | None
 ) -> dict[str, Figure]:
-    """F1-F4 of complete runs; a figure whose data is missing is left out."""
+    """F1-F5 of complete runs; a figure whose data is missing is left out."""
     from sgim import plots
 
     runs = [r for r in runs if r.complete]
@@ -291,6 +361,9 @@ def make_figures(
     goals, outside = f3_data(runs, benchmark)
     if goals:
         figs["F3"] = plots.plot_goal_histograms(goals, box=box, outside=outside)
+    f5 = f5_data(runs)
+    if f5 is not None:
+        figs["F5"] = plots.plot_active_figure(f5)
     reach = [np.asarray(r.trace["outcomes"]) for r in runs if r.learner == "random"]
     from matplotlib.figure import Figure
 
@@ -320,6 +393,9 @@ CAPTIONS = {
     "F3": "Self-generated goals in the large task space, one panel per run, zoomed on the "
     "reachable space (paper Fig. 5).",
     "F4": "Benchmark set, teaching set and the outcomes of the random runs (paper Fig. 2).",
+    "F5": "The active learner (beyond the paper): share of movements per strategy and teacher, "
+    "over time, for goals in each specialist's region (mean over runs); error curves with the "
+    "demonstrations used so far (dashed, right axis).",
 }
 
 CSS = """
@@ -610,6 +686,7 @@ __all__ = [
     "f1_data",
     "f2_data",
     "f3_data",
+    "f5_data",
     "make_figures",
     "summary_rows",
     "write_summary_csv",

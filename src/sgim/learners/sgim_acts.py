@@ -37,7 +37,8 @@ that probability the goal is uniform in the task space and ``s`` is drawn with p
 ``∝ 1 / c̄(s)``, ``c̄(s)`` the expected cost of an episode of ``s`` (each strategy gets the same
 expected share of what is spent at random; ``GoalMode.RANDOM``); otherwise a pair ``(s, R)``
 is drawn with probability ``∝ I(s, R)`` over all available pairs and ``g`` is uniform in
-``R`` (``GoalMode.INTEREST``). Pairs of infinite interest are drawn uniformly before any other; all zero: uniformly.
+``R`` (``GoalMode.INTEREST``). Pairs of infinite interest are drawn uniformly before any
+other; all zero: uniformly.
 
 ``state()``/``load_state()`` (``STATE_VERSION``) hold everything, so a run resumes exactly.
 """

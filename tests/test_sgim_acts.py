@@ -1,0 +1,304 @@
+"""Teachers that are not omniscient, and the active learner SGIM-ACTS (docs/sgim_acts.md)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from sgim.config import ConfigError
+from sgim.envs import make_env
+from sgim.experiment import RunConfig, build, run
+from sgim.learners.sgim_acts import Kind, SgimActs, choose_pair, leaf_index, strategy_interest
+from sgim.memory import Memory
+from sgim.sets import GridCells, TeachingSet
+from sgim.spaces import Box
+from sgim.sweep import PRESETS, teacher_set
+from sgim.teachers import Knowledge, ScriptedTeacher, make_teacher, make_teachers
+
+N_A = 3
+
+
+def _teaching() -> TeachingSet:
+    grid = GridCells(Box.cube(2), (4, 4))
+    outcomes = np.array([[-0.75, -0.75], [0.25, 0.25], [0.75, -0.25]])
+    actions = np.linspace(-0.5, 0.5, 3 * N_A).reshape(3, N_A)
+    return TeachingSet(actions, outcomes, grid.index(outcomes), grid, np.zeros(3))
+
+
+def _teacher(seed: int = 0, **knowledge: object) -> ScriptedTeacher:
+    k = Knowledge(motor_space=Box.cube(N_A), **knowledge)  # type: ignore[arg-type]
+    return ScriptedTeacher(_teaching(), np.random.default_rng(seed), knowledge=k)
+
+
+EMPTY = Memory(N_A, 2)
+
+
+# ----------------------------------------------------------------------------- teachers
+def test_noisy_teacher_adds_gaussian_noise_of_the_given_sd() -> None:
+    t = _teacher(noise_sd=0.1)
+    demos = [t.request(np.array([0.2, 0.2]), EMPTY) for _ in range(4000)]
+    dev = np.array([d.action for d in demos if d is not None]) - _teaching().actions[1]
+    assert dev.shape == (4000, N_A)
+    assert np.std(dev) == pytest.approx(0.1, rel=0.04)
+    assert abs(np.mean(dev)) < 0.005
+    np.testing.assert_array_equal(demos[0].outcome, [0.25, 0.25])  # type: ignore[union-attr]
+    exact = _teacher().request(np.array([0.2, 0.2]), EMPTY)
+    assert exact is not None and exact.action is not None
+    np.testing.assert_array_equal(exact.action, _teaching().actions[1])
+
+
+def test_noisy_actions_are_clipped_to_the_motor_space() -> None:
+    t = _teacher(noise_sd=5.0)
+    a = np.array([t.request(np.zeros(2), EMPTY).action for _ in range(200)])  # type: ignore[union-attr]
+    assert np.all(np.abs(a) <= 1.0) and np.mean(np.abs(a) == 1.0) > 0.5
+
+
+def test_specialist_knows_its_region_and_answers_elsewhere_with_its_nearest_known() -> None:
+    upper = ((np.array([0.0, -1.0]), np.array([1.0, 1.0])),)
+    t = _teacher(region=tuple(Box(lo, hi) for lo, hi in upper))
+    np.testing.assert_array_equal(t.sources, [1, 2])  # y0 >= 0 only
+    far = t.request(np.array([-0.8, -0.8]), EMPTY)  # nearest of all would be demo 0
+    assert far is not None and far.source == 1 and far.outcome.tolist() == [0.25, 0.25]
+    near = t.request(np.array([0.7, -0.3]), EMPTY)
+    assert near is not None and near.source == 2
+    np.testing.assert_array_equal(near.request, [0.7, -0.3])
+    assert {t.demonstrate(EMPTY).source for _ in range(50)} == {1, 2}  # type: ignore[union-attr]
+    with pytest.raises(ValueError, match="none of the teacher's demonstrations"):
+        _teacher(region=(Box([0.9, 0.9], [1.0, 1.0]),))
+
+
+def test_outcome_only_teacher_gives_no_action() -> None:
+    t = _teacher(outcome_only=True)
+    d = t.request(np.array([0.7, -0.2]), EMPTY)
+    assert d is not None and d.action is None and d.outcome.tolist() == [0.75, -0.25]
+    assert not t.gives_actions
+    env = make_env("rare")
+    with pytest.raises(ConfigError, match="teacher.outcome_only: sgim-d imitates"):
+        make_teacher("sgim-d", {"outcome_only": True}, env, np.random.default_rng(0))
+
+
+def test_budget_then_refusal_and_state() -> None:
+    t = _teacher(budget=2, cost=7.5)
+    assert t.cost == 7.5
+    assert t.request(np.zeros(2), EMPTY) is not None
+    saved = t.state()
+    assert t.demonstrate(EMPTY) is not None
+    assert t.request(np.zeros(2), EMPTY) is None and t.demonstrate(EMPTY) is None
+    assert not t.available and t.given == 2
+    t.load_state(saved)
+    assert t.available and t.given == 1
+
+
+def test_make_teachers_from_the_teacher_table() -> None:
+    env = make_env("rare")
+    ts = make_teachers(teacher_set(0.33, cost=20.0), env, np.random.default_rng(0))
+    assert list(ts) == ["A", "B", "C"]
+    assert [t.cost for t in ts.values()] == [20.0, 20.0, 20.0]
+    assert [t.gives_actions for t in ts.values()] == [True, True, False]
+    a = ts["A"].request(np.array([0.8, 0.0]), Memory(5, 2))
+    assert a is not None and a.outcome[0] <= 0.33  # A answers from its half
+    with pytest.raises(ConfigError, match="teacher.B: noise_sd must be >= 0"):
+        make_teachers({"B": {"noise_sd": -1.0}}, env, np.random.default_rng(0))
+    with pytest.raises(ConfigError, match="teacher.A: region: none of"):
+        make_teachers({"A": {"region": [[[5, 5], [6, 6]]]}}, env, np.random.default_rng(0))
+    with pytest.raises(ConfigError, match="named teachers"):
+        make_teachers({}, env, np.random.default_rng(0))
+
+
+# ----------------------------------------------------------------------------- interest
+def test_strategy_interest_formula_on_a_constructed_sequence() -> None:
+    d, c = np.array([0.5, 0.0, 0.1, 0.2]), np.array([10.0, 10.0, 30.0, 10.0])
+    assert strategy_interest(d, c, 3) == pytest.approx(0.3 / 50)
+    assert strategy_interest(d, c, 10) == pytest.approx(0.8 / 60)
+    assert np.isnan(strategy_interest(d[:0], c[:0], 3))
+
+
+def _acts(seed: int = 0, cost: float = 20.0, **params: object) -> SgimActs:
+    cfg = RunConfig.from_dict(
+        {
+            "env": "rare",
+            "learner": "sgim-acts",
+            "teacher": teacher_set(0.33, cost=cost),
+            "learner_params": dict(params),
+            "seed": seed,
+        }
+    )
+    learner = build(cfg).learner
+    assert isinstance(learner, SgimActs)
+    return learner
+
+
+def test_interest_matrix_from_recorded_episodes() -> None:
+    learner = _acts(window=2)
+    labels = [learner.strategy_label(s) for s in range(len(learner.strategies))]
+    assert labels == [
+        "autonomous",
+        "mimicry A",
+        "emulation A",
+        "mimicry B",
+        "emulation B",
+        "emulation C",
+    ]
+    assert np.all(np.isinf(learner.interests()))  # nothing tried: each strategy once first
+    g = np.array([0.5, 0.0])
+    for delta, cost in ((0.4, 10.0), (0.1, 10.0), (0.3, 30.0)):
+        learner.record_episode(g, 0, delta, cost)
+    learner.record_episode(g, 1, 0.6, 30.0)
+    interest = learner.interests()
+    assert interest.shape == (6, 1)  # one region: the tree has not split
+    assert interest[0, 0] == pytest.approx(0.4 / 40)  # window 2: the last two episodes
+    assert interest[1, 0] == pytest.approx(0.02)
+    assert np.isinf(interest[2:]).all()
+    learner.refused[0] = True  # A is out of budget: its strategies are unavailable
+    assert np.all(learner.interests()[1:3] == 0.0)
+
+
+def test_leaf_index_routes_like_the_tree() -> None:
+    space = Box.cube(2)
+    low = np.array([[-1.0, -1.0], [0.0, -1.0]])
+    high = np.array([[0.0, 1.0], [1.0, 1.0]])
+    goals = np.array([[0.0, 0.5], [1e-9, 0.5], [-1.0, -1.0], [3.0, 0.0]])
+    np.testing.assert_array_equal(leaf_index(goals, low, high, space), [0, 1, 0, 1])
+
+
+def test_choice_frequencies_follow_fixed_interests() -> None:
+    rng = np.random.default_rng(7)
+    interest = np.array([[0.1, 0.3], [0.6, 0.0]])
+    n = 20000
+    counts = np.zeros((2, 2))
+    for _ in range(n):
+        counts[choose_pair(interest, rng)] += 1
+    # binomial sd at n = 20000 is <= 0.0035: 4 sd
+    np.testing.assert_allclose(counts / n, interest, atol=0.014)
+    assert counts[1, 1] == 0
+    inf = np.array([0.5, np.inf, 0.0, np.inf])
+    picks = np.bincount([choose_pair(inf, rng)[0] for _ in range(4000)], minlength=4)
+    assert picks[0] == picks[2] == 0 and abs(picks[1] / 4000 - 0.5) < 0.04
+    zero = np.bincount([choose_pair(np.zeros(3), rng)[0] for _ in range(3000)], minlength=3)
+    np.testing.assert_allclose(zero / 3000, 1 / 3, atol=0.04)
+
+
+def test_random_share_and_inverse_cost_weights() -> None:
+    learner = _acts(cost=90.0)
+    w = learner.random_weights()
+    np.testing.assert_allclose(w, [1 / 10] + [1 / 100] * 5)
+
+
+# ----------------------------------------------------------------------------- behaviour
+def _drive(learner: SgimActs, movements: int, seed: int = 1) -> None:
+    env = make_env("rare")
+    rng = np.random.default_rng(seed)
+    done = 0
+    while done < movements:
+        p = learner.ask(min(50, movements - done))
+        learner.tell(p, env.execute(p.actions, rng))
+        done += len(p)
+
+
+def test_episodes_and_demonstrations_are_consistent() -> None:
+    learner = _acts(cost=20.0, imitations=4)
+    env = make_env("rare")
+    rng = np.random.default_rng(1)
+    props = []
+    while sum(len(p) for p in props) < 400:
+        p = learner.ask(50)
+        learner.tell(p, env.execute(p.actions, rng))
+        props.append(p)
+    given = sum(t.given for t in learner.teachers)
+    demos = [d for p in props for d in p.demonstrations]
+    assert len(demos) == given > 0
+    assert len(learner.memory) == 400  # demonstrations never enter memory
+    assert np.all(learner.ep_delta >= 0)
+    social = learner.ep_strategy > 0
+    n_social = int(social.sum())
+    assert n_social == given
+    np.testing.assert_allclose(learner.ep_cost[social], 4 + 20.0)
+    np.testing.assert_allclose(learner.ep_cost[~social], 4.0)
+    for d in demos:  # C's demonstrations are outcome-only
+        assert (d.action is None) == (d.teacher == 2)
+        assert d.request is not None
+
+
+def test_requests_on_rare_concentrate_on_the_specialist_of_the_rare_region() -> None:
+    """Two specialists: A knows y0 <= 0.33 (with the isolated square), B the rest."""
+    teachers = {k: v for k, v in teacher_set(0.33, cost=20.0).items() if k != "C"}
+    cfg = RunConfig.from_dict(
+        {"env": "rare", "learner": "sgim-acts", "teacher": teachers, "seed": 6}
+    )
+    learner = build(cfg).learner
+    assert isinstance(learner, SgimActs)
+    _drive(learner, 3000)
+    s = learner.ep_strategy
+    kinds = np.array([learner.strategies[k] for k in s])
+    social = kinds[:, 0] != Kind.AUTONOMOUS
+    g = learner.ep_goal
+    in_rare = (g[:, 0] < -0.3) & (g[:, 1] < -0.1)  # around the square (-0.7..-0.4, -0.5..-0.2)
+    asked = social & in_rare
+    # measured (seed 6): 32 requests there, 88 % to A; seed 5: 32, 75 %
+    assert asked.sum() >= 20
+    assert np.mean(kinds[asked, 1] == 0) >= 0.75
+    far = social & (g[:, 0] > 0.33)  # B's half: few requests, since autonomy works there
+    assert far.sum() < asked.sum()
+
+
+@pytest.mark.parametrize("cut", [300, 450])
+def test_same_seed_same_run_and_resume_is_byte_identical(tmp_path: Path, cut: int) -> None:
+    d = {
+        "env": "rare",
+        "learner": "sgim-acts",
+        "teacher": teacher_set(0.33, cost=20.0),
+        "learner_params": {"imitations": 7},
+        "movements": 600,
+        "eval_every": 150,
+        "seed": 2,
+    }
+    cfg = RunConfig.from_dict(d)
+    run(cfg, tmp_path / "a")
+    run(cfg, tmp_path / "b")
+    a = (tmp_path / "a" / "trace.npz").read_bytes()
+    assert a == (tmp_path / "b" / "trace.npz").read_bytes()
+    other = RunConfig.from_dict({**d, "seed": 3})
+    run(other, tmp_path / "c")
+    assert a != (tmp_path / "c" / "trace.npz").read_bytes()
+
+    class Stop(Exception):
+        pass
+
+    def stop(done: int, total: int, ev: object) -> None:
+        if done >= cut:
+            raise Stop
+
+    with pytest.raises(Stop):
+        run(cfg, tmp_path / "cut", progress=stop)
+    run(cfg, tmp_path / "cut", resume=True)
+    for name in ("trace.npz", "evaluation.csv"):
+        assert (tmp_path / "cut" / name).read_bytes() == (tmp_path / "a" / name).read_bytes()
+    with np.load(tmp_path / "a" / "trace.npz") as t:
+        assert len(t["demo_movement"]) > 0
+        assert np.isnan(t["demo_actions"][t["demo_teacher"] == 2]).all()
+
+
+def test_state_version_is_checked() -> None:
+    learner = _acts()
+    state = learner.state()
+    state["version"] = 99
+    with pytest.raises(ValueError, match="state version must be 1"):
+        learner.load_state(state)
+
+
+def test_teachers_preset_conditions() -> None:
+    p = PRESETS["teachers"]
+    assert p.env == "rare" and p.seeds == 10 and p.movements == 5000
+    cfg = {c.condition: c.config for c in p.replace(seeds=1).run_specs()}
+    a = cfg["sgim-d-A-small"]
+    assert a.learner == "sgim-d" and a.teacher["region"] == [[[-1e9, -1e9], [0.33, 1e9]]]
+    assert a.teacher["period"] == 150
+    acts = cfg["sgim-acts-large"]
+    assert list(acts.teacher) == ["A", "B", "C"] and acts.teacher["B"]["noise_sd"] == 0.1
+    assert {t["cost"] for t in acts.teacher.values()} == {500.0}
+    assert cfg["sagg-riac-small"].teacher == {}
+    assert cfg["sgim-d-small"].teacher == {"period": 150}
+    with pytest.raises(ConfigError, match="variants.x"):
+        p.replace(variants={"x": {"teacher": {}}})
