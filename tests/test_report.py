@@ -186,10 +186,11 @@ def _paper_like(root: Path, *, good: bool) -> None:
 def test_every_claim_holds_on_paper_like_runs(tmp_path: Path) -> None:
     _paper_like(tmp_path, good=True)
     claims = evaluate_claims(load_runs(tmp_path), _bench(), rng())
-    assert [c.id for c in claims] == ["C1", "C2", "C3", "C4", "C5", "C6"]
-    assert {c.id: c.verdict for c in claims} == dict.fromkeys(
-        ["C1", "C2", "C3", "C4", "C5", "C6"], "held"
-    ), [c.summary for c in claims]
+    assert [c.id for c in claims] == ["C1", "C2", "C3", "C4", "C5", "C6", "C7", "C8"]
+    assert {c.id: c.verdict for c in claims} == {
+        **dict.fromkeys(["C1", "C2", "C3", "C4", "C5", "C6"], "held"),
+        **dict.fromkeys(["C7", "C8"], "not tested"),  # no active learner in these runs
+    }, [c.summary for c in claims]
     c1, c3 = claims[0], claims[2]
     assert np.hypot(c1.numbers["peak_x"] - 0.5, c1.numbers["peak_y"]) < 0.2
     assert c1.numbers["ratio"] > 2
@@ -217,7 +218,7 @@ def test_claims_without_their_conditions_are_not_tested(tmp_path: Path) -> None:
     for k in range(2):
         _fake_run(tmp_path, "random", "small", k, error=0.3, outcomes=g.normal(0, 0.1, (50, 2)))
     claims = evaluate_claims(load_runs(tmp_path), _bench(), rng(), StatsOptions(n_boot=200))
-    assert [c.verdict for c in claims][1:] == ["not tested"] * 5
+    assert [c.verdict for c in claims][1:] == ["not tested"] * 7
     assert "sagg-riac-small" in claims[1].summary
 
 

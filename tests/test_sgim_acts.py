@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -10,9 +11,10 @@ import pytest
 from sgim.config import ConfigError
 from sgim.envs import make_env
 from sgim.experiment import RunConfig, build, run
+from sgim.learners.base import Proposal
 from sgim.learners.sgim_acts import Kind, SgimActs, choose_pair, leaf_index, strategy_interest
 from sgim.memory import Memory
-from sgim.sets import GridCells, TeachingSet
+from sgim.sets import BenchmarkSet, GridCells, TeachingSet, default_benchmark
 from sgim.spaces import Box
 from sgim.sweep import PRESETS, teacher_set
 from sgim.teachers import Knowledge, ScriptedTeacher, make_teacher, make_teachers
@@ -201,7 +203,7 @@ def test_episodes_and_demonstrations_are_consistent() -> None:
     learner = _acts(cost=20.0, imitations=4)
     env = make_env("rare")
     rng = np.random.default_rng(1)
-    props = []
+    props: list[Proposal] = []
     while sum(len(p) for p in props) < 400:
         p = learner.ask(50)
         learner.tell(p, env.execute(p.actions, rng))
@@ -302,3 +304,79 @@ def test_teachers_preset_conditions() -> None:
     assert cfg["sgim-d-small"].teacher == {"period": 150}
     with pytest.raises(ConfigError, match="variants.x"):
         p.replace(variants={"x": {"teacher": {}}})
+
+
+# ----------------------------------------------------------------------------- claims C7, C8
+def _fake(
+    root: Path,
+    label: str,
+    learner: str,
+    k: int,
+    err: float,
+    trace: dict[str, np.ndarray],
+    teacher: dict[str, Any],
+) -> None:
+    from sgim.evaluation import EVALUATION_COLUMNS
+    from sgim.io import atomic_savez, atomic_write_json
+
+    d = root / "runs" / f"{label}-small" / f"seed-{k}"
+    cfg = RunConfig.from_dict(
+        {"env": "rare", "learner": learner, "teacher": teacher, "seed": k, "movements": 2000}
+    )
+    atomic_write_json(d / "config.json", {"config": cfg.to_dict()})
+    rows = [[0, 1.0, 1.0, 1.0, 1.0, 0.0, 0], [2000, err, err, err, err, 0.5, 0]]
+    (d / "evaluation.csv").write_text(
+        ",".join(EVALUATION_COLUMNS) + "\n" + "".join(",".join(map(str, r)) + "\n" for r in rows)
+    )
+    atomic_savez(d / "trace.npz", trace)
+    atomic_write_json(d / "result.json", {"timing_s": {}})
+
+
+def _claims(tmp: Path, acts_demos: int, acts_err: float, to_right: float) -> dict[str, object]:
+    from sgim.stats import StatsOptions, evaluate_claims
+    from sgim.sweep import load_runs
+
+    g = np.random.default_rng(0)
+    ts = teacher_set(0.33)
+    for k in range(5):
+        n = 34
+        _fake(
+            tmp,
+            "sgim-d-A",
+            "sgim-d",
+            k,
+            0.05 + 0.002 * g.standard_normal(),
+            {"demo_movement": np.arange(n) * 150},
+            {"region": ts["A"]["region"]},
+        )
+        m = acts_demos + k % 2
+        req = np.c_[np.where(np.arange(m) % 2 == 0, -0.5, 0.7), np.zeros(m)]
+        right = np.where(req[:, 0] <= 0.33, 0, 1)
+        wrong = g.random(m) > to_right
+        teacher = np.where(wrong, 2, right)
+        trace = {
+            "demo_movement": np.linspace(1000, 1900, m).astype(np.int64),
+            "demo_request": req,
+            "demo_teacher": teacher,
+        }
+        _fake(tmp, "sgim-acts", "sgim-acts", k, acts_err + 0.002 * g.standard_normal(), trace, ts)
+    claims = evaluate_claims(
+        load_runs(tmp), make_bench(), np.random.default_rng(1), StatsOptions(n_boot=200)
+    )
+    return {c.id: c for c in claims}
+
+
+def make_bench() -> BenchmarkSet:
+    return default_benchmark(make_env("rare"))
+
+
+def test_claims_c7_c8_on_constructed_runs(tmp_path: Path) -> None:
+    good = _claims(tmp_path / "good", acts_demos=12, acts_err=0.051, to_right=0.95)
+    c7, c8 = good["C7"], good["C8"]
+    assert c7.verdict == "held", c7.summary  # type: ignore[attr-defined]
+    assert c7.numbers["best_small"] == "sgim-d-A"  # type: ignore[attr-defined]
+    assert c8.verdict == "held", c8.summary  # type: ignore[attr-defined]
+    bad = _claims(tmp_path / "bad", acts_demos=30, acts_err=0.07, to_right=0.4)
+    assert bad["C7"].verdict == "not held"  # type: ignore[attr-defined]
+    assert bad["C8"].verdict == "not held"  # type: ignore[attr-defined]
+    assert bad["C8"].numbers["share_A"] < 0.7  # type: ignore[attr-defined]
