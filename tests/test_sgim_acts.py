@@ -211,7 +211,8 @@ def test_episodes_and_demonstrations_are_consistent() -> None:
     given = sum(t.given for t in learner.teachers)
     demos = [d for p in props for d in p.demonstrations]
     assert len(demos) == given > 0
-    assert len(learner.memory) == 400  # demonstrations never enter memory
+    mimicry = [learner.strategies[k][0] == Kind.MIMICRY for k in learner.ep_strategy]
+    assert len(learner.memory) == 400 + sum(mimicry)  # + the mimicked demonstrations
     assert np.all(learner.ep_delta >= 0)
     social = learner.ep_strategy > 0
     n_social = int(social.sum())

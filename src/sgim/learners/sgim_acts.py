@@ -14,7 +14,8 @@ strategy ``s`` and a goal ``g``:
   use an outcome-only teacher).
 
 Every movement of the episode is an attempt at ``g`` (its competence goes to the region tree).
-Demonstrations never enter memory: what the learner stores are its own movements.
+A mimicked demonstration enters memory as the learner's own (``remember_demonstrations``, as
+SGIM-D's emulation does); an emulated one does not (it may carry no action).
 
 **Progress of an episode** ``e`` (goal ``g_e``): with ``γ_M(g) = γ(g, y_c)``, ``y_c`` the
 outcome in memory nearest to ``g`` (``γ = -1`` with an empty memory; SPEC §1),
@@ -100,6 +101,9 @@ class SgimActsParams(SaggRiacParams):
     window: int = 5
     #: cost of one movement (a teacher's cost is in the same unit)
     movement_cost: float = 1.0
+    #: mimicry: add the demonstration ``(a_d, y_d)`` to memory as the learner's own (as SGIM-D's
+    #: emulation does); False: only the learner's own movements enter memory
+    remember_demonstrations: bool = True
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -364,6 +368,9 @@ class SgimActs:
         k = self.params.imitations
         if kind == Kind.MIMICRY:
             assert d.action is not None
+            if self.params.remember_demonstrations:
+                self.memory.add(d.action[None, :], d.outcome[None, :])
+                self.cur_after = max(self.cur_after, self._competence_now(goal))
             block = np.repeat(d.action[None, :], k, axis=0)
             self.pending = imitation_variations(
                 block, self.params.epsilon, self.sagg.motor_space, self.rng
