@@ -42,10 +42,10 @@ def fail(message: str) -> None:
 def run_command(
     out: Annotated[Path, typer.Option("--out", "-o", help="Run directory to create or resume.")],
     env: Annotated[
-        str | None, typer.Option(help="Environment: arm, arm3, arm7, arm50, fishing.")
+        str | None, typer.Option(help="Environment: arm, arm3, arm7, arm50, fishing, rare.")
     ] = None,
     learner: Annotated[
-        str | None, typer.Option(help="Learner: random, sagg-riac, sgim-d, demos-only.")
+        str | None, typer.Option(help="Learner: random, sagg-riac, sgim-d, demos-only, sgim-acts.")
     ] = None,
     movements: Annotated[int | None, typer.Option(help="Movement budget.")] = None,
     eval_every: Annotated[int | None, typer.Option(help="Evaluate every N movements.")] = None,

@@ -62,9 +62,13 @@ def resolve_preset(
 
 
 def reproduce_command(
-    preset: Annotated[str, typer.Option(help="Protocol: quick (minutes) or paper (SPEC §8).")] = (
-        "quick"
-    ),
+    preset: Annotated[
+        str,
+        typer.Option(
+            help="Protocol: quick (minutes), paper (SPEC §8), teachers (rare) or "
+            "teachers-fishing (docs/sgim_acts.md)."
+        ),
+    ] = ("quick"),
     out: Annotated[Path, typer.Option("--out", "-o", help="Sweep directory.")] = Path("results"),
     workers: Annotated[
         int | None, typer.Option(help="Worker processes (default: CPU count).")

@@ -281,7 +281,7 @@ def movement_strategies(run: RunRecord) -> tuple[np.ndarray, list[str]]:
     from sgim.learners.base import Strategy
 
     t = run.trace
-    names = list((run.config.get("teacher") or {}).keys())
+    names = list(run.config.get("teacher") or {})
     labels = ["autonomous"] + [f"{k} {n}" for n in names for k in ("mimicry", "emulation")]
     code = np.asarray(t["strategy"])
     dm = np.asarray(t["demo_movement"])
@@ -326,7 +326,9 @@ def f5_data(
                 if len(ids):
                     counts[:, b] = np.bincount(ids, minlength=len(labels)) / len(ids)
             per_run.append(counts)
-        shares[name] = dict(zip(labels, np.mean(per_run, axis=0), strict=True))
+        mean = np.mean(per_run, axis=0)
+        # strategies never used (e.g. mimicry of an outcome-only teacher) are left out
+        shares[name] = {k: mean[j] for j, k in enumerate(labels) if j == 0 or mean[j].any()}
     curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     for (label, ts), rs in sorted(groups.items()):
         if ts != space or not (label == stats.ACTIVE or rs[0].learner in ("sgim-d", "sagg-riac")):

@@ -16,7 +16,23 @@ gives one ``Demonstration(a_demo, y_demo)``. How it picks one (``choice``):
 Teachers: ``ScriptedTeacher`` over a ``TeachingSet`` (default: the environment's shipped set,
 ``sgim/data/<env>/teaching.json``) and ``FileTeacher`` replaying demonstrations recorded in a
 CSV or JSON file (e.g. from a human), validated row by row. ``make_teacher`` builds either from
-the run configuration's ``teacher`` table (``TeacherParams``).
+the run configuration's ``teacher`` table (``TeacherParams``); ``make_teachers`` builds the named
+teachers of the active learner ``sgim-acts`` (``teacher.<name>.<option>``).
+
+Teachers that are not omniscient (``Knowledge``, any combination, either kind; paper §6):
+
+- **noisy** (``noise_sd``): ``a = clip_A(a_i + N(0, noise_sd^2 I))``; ``y_demo`` stays the
+  teacher's recorded outcome of ``a_i`` (it does not know its own noise);
+- **specialist** (``region``: boxes ``[[low...], [high...]]`` of the outcome space): it knows only
+  the demonstrations whose ``y_demo`` lies in one of them; asked about a goal elsewhere it
+  demonstrates its known outcome nearest to that goal;
+- **outcome-only** (``outcome_only``, "a different body"): ``action`` is None, so only emulation is
+  possible (SGIM-D and demos-only refuse such a teacher);
+- **cost** (``cost``, in movements) and **budget** (``budget``: at most that many
+  demonstrations, then ``demonstrate`` and ``request`` return None: a refusal).
+
+``request(goal, memory)`` (a learner asking) answers with the known demonstration whose outcome is
+nearest to ``goal`` (the first among ties), then applies noise / drops the action as above.
 """
 
 from __future__ import annotations
