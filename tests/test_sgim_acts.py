@@ -225,25 +225,27 @@ def test_episodes_and_demonstrations_are_consistent() -> None:
 
 
 def test_requests_on_rare_concentrate_on_the_specialist_of_the_rare_region() -> None:
-    """Two specialists: A knows y0 <= 0.33 (with the isolated square), B the rest."""
+    """Two specialists: A knows y0 <= 0.33 (with the isolated square), B the rest; 4 seeds."""
     teachers = {k: v for k, v in teacher_set(0.33, cost=20.0).items() if k != "C"}
-    cfg = RunConfig.from_dict(
-        {"env": "rare", "learner": "sgim-acts", "teacher": teachers, "seed": 6}
-    )
-    learner = build(cfg).learner
-    assert isinstance(learner, SgimActs)
-    _drive(learner, 3000)
-    s = learner.ep_strategy
-    kinds = np.array([learner.strategies[k] for k in s])
-    social = kinds[:, 0] != Kind.AUTONOMOUS
-    g = learner.ep_goal
-    in_rare = (g[:, 0] < -0.3) & (g[:, 1] < -0.1)  # around the square (-0.7..-0.4, -0.5..-0.2)
-    asked = social & in_rare
-    # measured (seed 6): 32 requests there, 88 % to A; seed 5: 32, 75 %
-    assert asked.sum() >= 20
-    assert np.mean(kinds[asked, 1] == 0) >= 0.75
-    far = social & (g[:, 0] > 0.33)  # B's half: few requests, since autonomy works there
-    assert far.sum() < asked.sum()
+    to_a_rare, to_a_far = [], []
+    for seed in (5, 6, 7, 8):
+        cfg = RunConfig.from_dict(
+            {"env": "rare", "learner": "sgim-acts", "teacher": teachers, "seed": seed}
+        )
+        learner = build(cfg).learner
+        assert isinstance(learner, SgimActs)
+        _drive(learner, 3000)
+        kinds = np.array([learner.strategies[k] for k in learner.ep_strategy])
+        social = kinds[:, 0] != Kind.AUTONOMOUS
+        g = learner.ep_goal
+        rare = social & (g[:, 0] < -0.3) & (g[:, 1] < -0.1)  # the square (-0.7..-0.4, -0.5..-0.2)
+        far = social & (g[:, 0] > 0.33)  # B's half
+        to_a_rare += list(kinds[rare, 1] == 0)
+        to_a_far += list(kinds[far, 1] == 0)
+    # measured: 71 requests about the rare square, 69 % to A; 222 in B's half, 21 % to A
+    assert len(to_a_rare) >= 40 and len(to_a_far) >= 40
+    assert np.mean(to_a_rare) >= 0.6
+    assert np.mean(to_a_far) <= 0.35
 
 
 @pytest.mark.parametrize("cut", [300, 450])

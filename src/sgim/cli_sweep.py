@@ -66,9 +66,10 @@ def reproduce_command(
         str,
         typer.Option(
             help="Protocol: quick (minutes), paper (SPEC §8), teachers (rare) or "
-            "teachers-fishing (docs/sgim_acts.md)."
+            "teachers-fishing (docs/sgim_acts.md); quick-as-written and "
+            "paper-as-written use the paper's low level read literally."
         ),
-    ] = ("quick"),
+    ] = "quick",
     out: Annotated[Path, typer.Option("--out", "-o", help="Sweep directory.")] = Path("results"),
     workers: Annotated[
         int | None, typer.Option(help="Worker processes (default: CPU count).")

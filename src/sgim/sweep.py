@@ -46,13 +46,16 @@ import numpy as np
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
 from sgim.experiment import CONFIG_FILE, RESULT_FILE, TRACE_FILE, RunConfig, load_run
 from sgim.io import atomic_write_json
+from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
 from sgim.teachers import (  # teaching learners' teacher.period is the preset's demo_every
     ACTIVE_LEARNERS,
     TEACHING_LEARNERS,
 )
 
 #: the paper's four algorithms (SPEC §8), in figure order
-ALL_LEARNERS: tuple[str, ...] = ("random", "sagg-riac", "sgim-d", "demos-only")
+ALL_LEARNERS: tuple[str, ...] = ("random", "goal-random", "sagg-riac", "sgim-d", "demos-only")
+#: learners that generate goals and so take SAGG-RIAC's low-level parameters
+GOAL_LEARNERS: frozenset[str] = frozenset({"goal-random", "sagg-riac", "sgim-d", "sgim-acts"})
 TASK_SPACES: tuple[str, ...] = ("small", "large")
 
 SWEEP_FILE = "sweep.json"
@@ -237,9 +240,22 @@ class Preset:
 #: ``paper``: the paper's protocol (SPEC §8). ``quick``: the same conditions, 4 seeds and 1250
 #: movements, evaluated every 250 movements with a demonstration every 150 (9 of them), sized
 #: to finish in under 10 minutes on 2 cores (docs/reproduce.md gives the measured time).
+def as_written(preset: Preset) -> Preset:
+    """``preset`` with the paper's §5.2 low level read literally for the goal learners
+    (``sgim.learners.sagg_riac.PAPER_LOW_LEVEL``) and the paper's inverse model for the others,
+    named ``<name>-as-written``."""
+    params = {
+        lr: dict(PAPER_LOW_LEVEL) if lr in GOAL_LEARNERS else {"inverse": dict(PAPER_INVERSE)}
+        for lr in preset.learners
+    }
+    return preset.replace(name=f"{preset.name}-as-written", learner_params=params)
+
+
+_PAPER = Preset(name="paper", seeds=10, movements=5000, eval_every=250, demo_every=150)
+_QUICK = Preset(name="quick", seeds=4, movements=1250, eval_every=250, demo_every=150)
+#: ``<name>-as-written``: the same protocol with the paper's low level (:func:`as_written`).
 PRESETS: dict[str, Preset] = {
-    "paper": Preset(name="paper", seeds=10, movements=5000, eval_every=250, demo_every=150),
-    "quick": Preset(name="quick", seeds=4, movements=1250, eval_every=250, demo_every=150),
+    p.name: p for base in (_PAPER, _QUICK) for p in (base, as_written(base))
 }
 
 #: ``teachers`` (docs/sgim_acts.md): the outcome space's first coordinate splits the teaching set
@@ -272,8 +288,8 @@ def teachers_preset(env: str) -> Preset:
         eval_every=250,
         demo_every=150,
         variants={
-            "sgim-d-A": {"learner": "sgim-d", "teacher": {k: v for k, v in ts["A"].items()}},
-            "sgim-d-B": {"learner": "sgim-d", "teacher": {k: v for k, v in ts["B"].items()}},
+            "sgim-d-A": {"learner": "sgim-d", "teacher": dict(ts["A"])},
+            "sgim-d-B": {"learner": "sgim-d", "teacher": dict(ts["B"])},
             "sgim-acts": {"learner": "sgim-acts", "teacher": ts},
         },
     )
@@ -831,6 +847,7 @@ __all__ = [
     "ALL_LEARNERS",
     "PRESETS",
     "Preset",
+    "as_written",
     "RunRecord",
     "RunSpec",
     "RunState",
