@@ -383,3 +383,24 @@ def test_claims_c7_c8_on_constructed_runs(tmp_path: Path) -> None:
     assert bad["C7"].verdict == "not held"  # type: ignore[attr-defined]
     assert bad["C8"].verdict == "not held"  # type: ignore[attr-defined]
     assert bad["C8"].numbers["share_A"] < 0.7  # type: ignore[attr-defined]
+
+
+@pytest.mark.parametrize("mode", ["cost", "interest"])
+def test_random_share_strategy_frequencies(mode: str) -> None:
+    """Random goals only (mode probabilities 0, 1, 0): the strategy ∝ 1/c̄ or ∝ I(s, R(g))."""
+    learner = _acts(
+        cost=90.0,
+        random_strategy=mode,
+        interest={"mode_probabilities": [0.0, 1.0, 0.0]},
+    )
+    g = np.array([0.5, 0.0])
+    deltas = [0.1, 0.2, 0.0, 0.3, 0.0, 0.1]  # per strategy, one episode each, cost 100
+    for s, d in enumerate(deltas):
+        learner.record_episode(g, s, d, 100.0)
+    n = 6000
+    picks = np.bincount([learner._choose()[0] for _ in range(n)], minlength=6) / n
+    if mode == "cost":
+        w = np.array([1 / 10] + [1 / 100] * 5)
+    else:
+        w = np.array(deltas) / 100
+    np.testing.assert_allclose(picks, w / w.sum(), atol=0.02)

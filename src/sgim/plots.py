@@ -41,6 +41,8 @@ LABELS = {
     "sgim-d": "SGIM-D",
     "demos-only": "demonstrations only",
     "sgim-acts": "SGIM-ACTS",
+    "sgim-d-A": "SGIM-D (specialist A)",
+    "sgim-d-B": "SGIM-D (specialist B, noisy)",
 }
 COLOURS = {
     "random": "tab:gray",
@@ -49,7 +51,7 @@ COLOURS = {
     "sgim-d": "tab:red",
     "demos-only": "tab:green",
     "sgim-acts": "tab:purple",
-    "sgim-d-A": "tab:orange",
+    "sgim-d-A": "tab:olive",
     "sgim-d-B": "tab:brown",
 }
 
@@ -282,6 +284,7 @@ def plot_active_figure(data: Mapping[str, object], *, fig: Figure | None = None)
             twin.plot(mv, np.mean(demos, axis=0), color=colour, ls="--", lw=1)
     ax.set_xlabel("movements")
     ax.set_ylabel("mean benchmark error")
+    ax.set_yscale("log")
     twin.set_ylabel("demonstrations used (dashed)")
     ax.legend(fontsize=7)
     ax.set_title(f"error, {data['space']} task space", fontsize=9)

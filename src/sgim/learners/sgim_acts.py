@@ -49,7 +49,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
@@ -104,6 +104,9 @@ class SgimActsParams(SaggRiacParams):
     #: mimicry: add the demonstration ``(a_d, y_d)`` to memory as the learner's own (as SGIM-D's
     #: emulation does); False: only the learner's own movements enter memory
     remember_demonstrations: bool = True
+    #: random share: the strategy of a random goal ``∝ 1/c̄(s)`` (``cost``) or ``∝ I(s, R(g))``
+    #: (``interest``, ``∝ 1/c̄`` where all are 0)
+    random_strategy: Literal["cost", "interest"] = "cost"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -333,7 +336,13 @@ class SgimActs:
         p_random = self.sagg.params.interest.mode_probabilities[1]
         if rng.random() < p_random:
             goal = rng.uniform(space.low, space.high)
-            (s,) = choose_pair(self.random_weights(), rng)
+            if self.params.random_strategy == "interest":
+                leaf = int(leaf_index(goal, self._leaf_low, self._leaf_high, space)[0])
+                here = interest[:, leaf]
+                w = here if np.nan_to_num(here, posinf=1.0).max() > 0 else self.random_weights()
+                (s,) = choose_pair(w, rng)
+            else:
+                (s,) = choose_pair(self.random_weights(), rng)
             return s, goal, GoalMode.RANDOM
         s, leaf = choose_pair(interest, rng)
         goal = rng.uniform(self._leaf_low[leaf], self._leaf_high[leaf])
