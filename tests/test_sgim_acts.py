@@ -331,7 +331,7 @@ def _fake(
     (d / "evaluation.csv").write_text(
         ",".join(EVALUATION_COLUMNS) + "\n" + "".join(",".join(map(str, r)) + "\n" for r in rows)
     )
-    atomic_savez(d / "trace.npz", trace)
+    atomic_savez(d / "trace.npz", {"outcomes": np.zeros((2000, 2)), **trace})
     atomic_write_json(d / "result.json", {"timing_s": {}})
 
 

@@ -512,7 +512,7 @@ class SgimActs:
 
 
 def _sgim_acts(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
-    p = build_dataclass(SgimActsParams, params, "learner")
+    p = build_dataclass(SgimActsParams, params, "learner_params")
     return SgimActs(
         motor_space=ctx.motor_space,
         task_space=ctx.task_space,
