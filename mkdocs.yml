@@ -20,6 +20,7 @@ nav:
       - The low level: low_level.md
       - Memory and inverse model: inverse_model.md
       - SGIM-D, teachers and sets: sgim_d.md
+      - "Beyond the paper: SGIM-ACTS and non-omniscient teachers": sgim_acts.md
       - The fishing rod: fishing.md
       - Reproducing the paper: reproduce.md
       - Sweeps on a cluster: cluster.md
