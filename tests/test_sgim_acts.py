@@ -404,3 +404,38 @@ def test_random_share_strategy_frequencies(mode: str) -> None:
     else:
         w = np.array(deltas) / 100
     np.testing.assert_allclose(picks, w / w.sum(), atol=0.02)
+
+
+def test_f5_data_from_a_real_run(tmp_path: Path) -> None:
+    from sgim.report import f5_data, movement_strategies
+    from sgim.sweep import load_runs
+
+    cfg = RunConfig.from_dict(
+        {
+            "env": "rare",
+            "learner": "sgim-acts",
+            "teacher": teacher_set(0.33, cost=20.0),
+            "movements": 1000,
+            "eval_every": 500,
+            "seed": 4,
+        }
+    )
+    run(cfg, tmp_path / "runs" / "sgim-acts-small" / "seed-0")
+    (rec,) = load_runs(tmp_path)
+    idx, labels = movement_strategies(rec)
+    assert labels[:3] == ["autonomous", "mimicry A", "emulation A"] and len(labels) == 7
+    t = rec.trace
+    n_demo = len(t["demo_movement"])
+    # every demonstration is followed by its 10-movement block, tagged with its teacher
+    for m, teacher in zip(t["demo_movement"], t["demo_teacher"], strict=True):
+        block = idx[m : m + 10]
+        assert np.all((block - 1) // 2 == teacher), (m, block)
+    assert np.sum(idx > 0) == 10 * n_demo
+    data = f5_data([rec])
+    assert data is not None and data["space"] == "small"
+    for parts in data["shares"].values():
+        total = np.sum(list(parts.values()), axis=0)
+        np.testing.assert_allclose(total, 1.0)  # shares of each 500-movement bin
+    mv, err, demos = data["curves"]["sgim-acts"]
+    np.testing.assert_array_equal(mv, [0, 500, 1000])
+    assert demos[0, -1] == n_demo and err.shape == (1, 3)
