@@ -15,6 +15,7 @@ class Strategy(IntEnum):
     EXPLOIT = 2  #: goal-directed exploitation: the inverse model's action (SPEC §2, ``paper``)
     IMITATE = 3  #: a small variation of a demonstrated action (SPEC §4)
     LOCAL = 4  #: goal-directed local exploration: the inverse model's action perturbed (``local``)
+    EMULATE = 5  #: the learner's own low level aimed at a demonstrated outcome (``sgim-acts``)
 
 
 #: display names, by code

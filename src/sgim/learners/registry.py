@@ -5,7 +5,7 @@ from __future__ import annotations
 from typing import Any
 
 from sgim.config import ConfigError, build_dataclass
-from sgim.learners import sgim_d
+from sgim.learners import sgim_acts, sgim_d
 from sgim.learners.base import Learner, LearnerContext, LearnerFactory
 from sgim.learners.goal_random import GoalRandom
 from sgim.learners.random import RandomBabbling, RandomParams
@@ -49,6 +49,7 @@ LEARNERS: dict[str, LearnerFactory] = {
     "goal-random": _goal_random,
     "sagg-riac": _sagg_riac,
     **sgim_d.FACTORIES,
+    **sgim_acts.FACTORIES,
 }
 
 
