@@ -2,7 +2,16 @@
 
 SAGG-RIAC's memory and goal tree are pre-filled to 1k, 10k and 100k movements (random actions
 and their outcomes in memory; goals with their competences in the tree), then ``--moves``
-ask/tell cycles are timed with the environment's execution outside the timer. Run:
+ask/tell cycles are timed with the environment's execution outside the timer. Variants, all
+timed in the same run so that their ratios are meaningful on a loaded machine:
+
+- ``default``: the default learner (``local`` low level, local-linear inverse model, action
+  neighbourhoods computed on demand: ``docs/performance.md``);
+- ``kept-lists``: the same learner on a memory that keeps every point's neighbourhood up to date
+  on insert (the design before issue 12: one float32 scan over all actions per insert);
+- ``paper``: the paper's low level and reliability-weighted model (``PAPER_LOW_LEVEL``).
+
+Random actions are the worst case for any index (nothing clusters). Run:
 
     python benchmarks/learner_cost.py            # table + benchmarks/results/learner_cost.json
 """
@@ -16,20 +25,42 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import argparse
-import time
-from pathlib import Path
+import argparse  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
 
-import numpy as np
-from rich.console import Console
-from rich.table import Table
+import numpy as np  # noqa: E402
+from rich.console import Console  # noqa: E402
+from rich.table import Table  # noqa: E402
 
-from sgim.competence import competence
-from sgim.envs import PlanarArm
-from sgim.io import atomic_write_json
-from sgim.learners import SaggRiac
+from sgim.competence import competence  # noqa: E402
+from sgim.config import build_dataclass  # noqa: E402
+from sgim.envs import PlanarArm  # noqa: E402
+from sgim.io import atomic_write_json  # noqa: E402
+from sgim.learners import SaggRiac  # noqa: E402
+from sgim.learners.sagg_riac import PAPER_LOW_LEVEL, SaggRiacParams  # noqa: E402
+from sgim.memory import Memory  # noqa: E402
 
 SIZES = (1_000, 10_000, 100_000)
+VARIANTS = ("default", "kept-lists", "paper")
+
+
+def make_learner(joints: int, variant: str, seed: int) -> tuple[SaggRiac, PlanarArm]:
+    env = PlanarArm(joints=joints, joint_range=np.pi / 3, length_ratio=1.0, noise=0.005)
+    params = build_dataclass(
+        SaggRiacParams, PAPER_LOW_LEVEL if variant == "paper" else {}, "learner_params"
+    )
+    learner = SaggRiac(
+        motor_space=env.motor_space,
+        task_space=env.outcome_space,
+        rest_outcome=env.rest_outcome,
+        rng=np.random.default_rng(seed + 1),
+        params=params,
+    )
+    if variant == "kept-lists":
+        learner.memory = Memory(joints, 2, neighbourhood_k=params.inverse.k_local)
+    return learner, env
 
 
 def prefill(learner: SaggRiac, env: PlanarArm, n: int, rng: np.random.Generator) -> None:
@@ -42,18 +73,11 @@ def prefill(learner: SaggRiac, env: PlanarArm, n: int, rng: np.random.Generator)
         learner.interest.update(g, float(c))
 
 
-def time_learner(joints: int, size: int, moves: int, seed: int) -> dict[str, float]:
+def time_learner(joints: int, size: int, moves: int, seed: int, variant: str) -> dict[str, float]:
     rng = np.random.default_rng(seed)
-    env = PlanarArm(joints=joints, joint_range=np.pi / 3, length_ratio=1.0, noise=0.005)
-    learner = SaggRiac(
-        motor_space=env.motor_space,
-        task_space=env.outcome_space,
-        rest_outcome=env.rest_outcome,
-        rng=np.random.default_rng(seed + 1),
-    )
+    learner, env = make_learner(joints, variant, seed)
     prefill(learner, env, size, rng)
     spent = 0.0
-    exploits = 0
     for _ in range(moves):
         t0 = time.perf_counter()
         proposal = learner.ask()
@@ -63,42 +87,59 @@ def time_learner(joints: int, size: int, moves: int, seed: int) -> dict[str, flo
         learner.tell(proposal, result)
         t3 = time.perf_counter()
         spent += (t1 - t0) + (t3 - t2)
-        exploits += int(proposal.strategy[0] == 2)
-    return {"ms_per_movement": 1e3 * spent / moves, "exploit_fraction": exploits / moves}
+    return {"ms_per_movement": 1e3 * spent / moves}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--moves", type=int, default=2000)
+    parser.add_argument("--moves", type=int, default=1000)
     parser.add_argument("--joints", type=int, nargs="+", default=[24, 50])
+    parser.add_argument("--sizes", type=int, nargs="+", default=list(SIZES))
+    parser.add_argument("--variants", nargs="+", default=list(VARIANTS), choices=VARIANTS)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument(
         "--out", type=Path, default=Path(__file__).parent / "results" / "learner_cost.json"
     )
     args = parser.parse_args()
-    rows = []
+    sizes = sorted(args.sizes)
+    rows: list[dict[str, Any]] = []
     for joints in args.joints:
-        for size in SIZES:
-            r = time_learner(joints, size, args.moves, args.seed)
-            rows.append({"n_a": joints, "memory": size, **r})
+        for size in sizes:
+            for variant in args.variants:  # interleaved: the variants see the same load
+                r = time_learner(joints, size, args.moves, args.seed, variant)
+                rows.append({"n_a": joints, "memory": size, "variant": variant, **r})
+                print(f"  {joints} {size} {variant}: {r['ms_per_movement']:.3f} ms", flush=True)
     table = Table(title="SAGG-RIAC learner time per movement (ask+tell, env excluded)")
-    for col in ("n_a", "memory", "ms/movement", "exploit share", f"ratio to {SIZES[0]}"):
+    for col in ("n_a", "memory", "variant", "ms/movement", f"ratio to {sizes[0]:,}", "vs default"):
         table.add_column(col, justify="right")
-    result = {"moves": args.moves, "rows": rows, "ratios": {}}
-    for joints in args.joints:
-        base = next(r for r in rows if r["n_a"] == joints and r["memory"] == SIZES[0])
-        for r in (r for r in rows if r["n_a"] == joints):
-            ratio = r["ms_per_movement"] / base["ms_per_movement"]
-            r["ratio_to_1k"] = ratio
-            table.add_row(
-                str(joints),
-                f"{r['memory']:,}",
-                f"{r['ms_per_movement']:.3f}",
-                f"{r['exploit_fraction']:.2f}",
-                f"{ratio:.2f}",
+    for r in rows:
+        same = [q for q in rows if q["n_a"] == r["n_a"] and q["variant"] == r["variant"]]
+        base = next(q for q in same if q["memory"] == sizes[0])
+        default = next(
+            (q for q in rows if q["n_a"] == r["n_a"] and q["memory"] == r["memory"])
+            if "default" not in args.variants
+            else (
+                q
+                for q in rows
+                if q["n_a"] == r["n_a"] and q["memory"] == r["memory"] and q["variant"] == "default"
             )
+        )
+        r["ratio_to_smallest"] = r["ms_per_movement"] / base["ms_per_movement"]
+        r["ratio_to_default"] = r["ms_per_movement"] / default["ms_per_movement"]
+        table.add_row(
+            str(r["n_a"]),
+            f"{r['memory']:,}",
+            r["variant"],
+            f"{r['ms_per_movement']:.3f}",
+            f"{r['ratio_to_smallest']:.2f}",
+            f"{r['ratio_to_default']:.2f}",
+        )
     Console().print(table)
-    atomic_write_json(args.out, result)
+    command = "python benchmarks/learner_cost.py " + " ".join(
+        f"--{k} {' '.join(map(str, v)) if isinstance(v, list) else v}"
+        for k, v in (("moves", args.moves), ("joints", args.joints), ("sizes", sizes))
+    )
+    atomic_write_json(args.out, {"command": command, "moves": args.moves, "rows": rows})
 
 
 if __name__ == "__main__":

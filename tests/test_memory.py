@@ -33,6 +33,8 @@ def small_index() -> Iterator[None]:
         mock.patch.object(memory_module, "_SAMPLE_SIZE", 2),
         mock.patch.object(memory_module._OutcomeIndex, "BUFFER_MIN", 3),
         mock.patch.object(memory_module._OutcomeIndex, "BUFFER_DIV", 3),
+        mock.patch.object(memory_module._ActionTiers, "BUFFER_MIN", 4),
+        mock.patch.object(memory_module._ActionTiers, "BUFFER_DIV", 3),
     ):
         yield
 
@@ -122,7 +124,8 @@ def test_queries_equal_brute_force(
         qa = np.vstack([A[:3], rng.uniform(-1, 1, (2, A.shape[1]))])
         check_against_brute(mem, k, qy, qa)
         if small and len(A) >= 8:
-            assert mem._oindex.tree is not None  # the kd-tree tier was exercised
+            assert mem._oindex.tree is not None  # the kd-tree tiers were exercised
+            assert mem._aindex is not None and mem._aindex.tree is not None
 
 
 def test_duplicates_straddling_the_tree_boundary_are_decided_by_index() -> None:
@@ -293,14 +296,17 @@ def test_state_round_trip_answers_identically(tmp_path: Path, neigh: int | None)
     assert len(copy) == 2500 and copy.neighbourhood_k == neigh
     np.testing.assert_array_equal(copy.actions, mem.actions)
     assert copy._oindex.tree_end == mem._oindex.tree_end
-    if neigh is not None:
-        np.testing.assert_array_equal(copy._kidx[:2500], mem._kidx[:2500])
+    if neigh is not None:  # restored in one pass from the saved indices: the same bits
+        for name in ("_kidx", "_kd2", "_var", "_rthr"):
+            np.testing.assert_array_equal(getattr(copy, name)[:2500], getattr(mem, name)[:2500])
         for x, y in zip(
             copy.action_neighbourhoods(np.arange(2500), 5),
             mem.action_neighbourhoods(np.arange(2500), 5),
             strict=True,
         ):
             np.testing.assert_array_equal(x, y)
+    assert mem._aindex is not None and copy._aindex is not None
+    assert copy._aindex.tree_end == mem._aindex.tree_end > 0
     ours = _grow(mem, A[2500:], Y[2500:], goals[2500:])
     theirs = _grow(copy, A[2500:], Y[2500:], goals[2500:])
     for a, b in zip(ours, theirs, strict=True):
@@ -316,6 +322,70 @@ def _run(mem: Memory, rng: np.random.Generator, steps: int, arm: PlanarArm) -> N
         g = rng.uniform(-1, 1, 2)
         a = model.infer(mem, g, motor) if rng.random() < 0.7 else motor.sample(rng)
         mem.add(a, arm.execute(a[None, :], rng).outcomes[0])
+
+
+def test_version_1_state_is_read_by_reinserting() -> None:
+    rng = np.random.default_rng(4)
+    mem = Memory(3, 2)
+    mem.add(rng.uniform(-1, 1, (700, 3)), rng.normal(size=(700, 2)))
+    old = {k: v for k, v in mem.state().items() if k != "neighbourhoods"} | {"version": 1}
+    copy = Memory.from_state(old)
+    for name in ("_kidx", "_kd2", "_var", "_rthr"):
+        np.testing.assert_array_equal(getattr(copy, name)[:700], getattr(mem, name)[:700])
+    with pytest.raises(ValueError, match="missing field 'neighbourhoods'"):
+        Memory.from_state({**old, "version": 2})
+    bad = {**mem.state(), "neighbourhoods": mem.state()["neighbourhoods"][:, ::-1]}
+    with pytest.raises(ValueError, match="not sorted by distance"):
+        Memory.from_state(bad)
+    bad = {**mem.state(), "neighbourhoods": mem.state()["neighbourhoods"] + 700}
+    with pytest.raises(ValueError, match=r"indices in \[0, 700\)"):
+        Memory.from_state(bad)
+
+
+def test_tree_boundary_jumps_follow_the_per_insert_rule() -> None:
+    for lo, div in ((2048, 16), (3, 3), (5, 2), (1, 16), (7, 4)):
+        with (
+            mock.patch.object(memory_module._Tiers, "BUFFER_MIN", lo),
+            mock.patch.object(memory_module._Tiers, "BUFFER_DIV", div),
+        ):
+            tiers, end, ends = memory_module._Tiers(), 0, [0]
+            for n in range(1, 40000):
+                end = tiers.boundary(end, n)
+                ends.append(end)
+            jumps = sorted(set(ends) - {0})
+            got, e = [], 0
+            while (e := tiers.next_boundary(e)) < 40000:
+                got.append(e)
+            assert got == jumps, (lo, div)
+
+
+@pytest.mark.parametrize("n_a", [3, 16])
+def test_on_demand_neighbourhoods_stay_exact_as_the_memory_grows(n_a: int) -> None:
+    """The kd-tree tier (3-D) and the per-point cache extended by the new actions only (16-D),
+    with coarse values (many ties) and the same points asked again after inserts."""
+    rng = np.random.default_rng(n_a)
+    A = np.round(rng.uniform(-1, 1, (1500, n_a)), 1)
+    A[1000:1100] = A[:100]
+    Y = rng.normal(size=(1500, 2))
+    with small_index():
+        mem = Memory(n_a, 2, neighbourhood_k=None)
+        mem.add(A[:40], Y[:40])
+        for i in range(40, 1500, 7):
+            mem.add(A[i : i + 7], Y[i : i + 7])
+            points = rng.integers(0, len(mem), 3)
+            if i % 3 == 0:
+                points[0] = 5  # a point asked again and again
+            for k in (6, 4):  # 4: not the cached k
+                kidx, var = mem.action_neighbourhoods(points, k)
+                for j, p in enumerate(points):
+                    _, bi = brute(mem.actions, mem.actions[p], k)
+                    np.testing.assert_array_equal(kidx[j], bi)
+                    assert var[j] == outcome_variance(mem.outcomes[bi])
+        assert (mem._aindex is None) == (n_a > memory_module._TREE_MAX_DIM)
+        if mem._aindex is None:
+            assert mem._hood_k == 6 and int(mem._hood_at[5]) > 1400
+        else:
+            assert mem._aindex.tree is not None
 
 
 def test_resumed_run_ends_identical_to_uninterrupted_run() -> None:
@@ -358,7 +428,7 @@ def test_resumed_run_ends_identical_to_uninterrupted_run() -> None:
         (lambda: Memory.from_state({"version": 1}), "missing field 'n_a'"),
         (
             lambda: Memory.from_state({**Memory(1, 1).state(), "version": 9}),
-            "version must be 1, got 9",
+            "version must be 2, got 9",
         ),
     ],
 )

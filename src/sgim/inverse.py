@@ -188,9 +188,10 @@ class InverseModel:
 
     @property
     def neighbourhood_k(self) -> int | None:
-        """The action-neighbourhood size a memory should keep up to date for this model."""
-        if self.kind == "local-linear":
-            return self.k_local
+        """The action-neighbourhood size a memory should keep up to date on every insert for
+        this model: ``k_max`` for the paper's model (ten look-ups per movement), none for the
+        others, which need at most one neighbourhood per goal and get it on demand
+        (``docs/performance.md``)."""
         if self.kind == "reliability" and not self.distinct:
             return self.k_max
         return None

@@ -50,11 +50,18 @@ __all__ = [
     "outcome_variance",
 ]
 
-_STATE_VERSION = 1
+_STATE_VERSION = 2
+#: earlier state versions that :meth:`Memory.from_state` still reads
+_OLD_STATE_VERSIONS = (1,)
 #: index sentinel for empty neighbourhood slots (sorts after every real index)
 _NO_INDEX = np.iinfo(np.int64).max
 #: up to this many stored actions, action queries are plain float64 scans
 _SCAN_EXACT_MAX = 512
+#: action spaces of at most this many dimensions get a kd-tree (it prunes there; in 24-D it
+#: visits most points and is slower than the scan: docs/performance.md)
+_TREE_MAX_DIM = 12
+#: rows per block when neighbourhood distances are recomputed from a saved state
+_RESTORE_BLOCK = 1 << 15
 #: the float32 scan takes its k-th-distance bound from about this many sampled points
 _SAMPLE_SIZE = 2048
 #: single outcome queries compute at least this many neighbours and remember the last answer
@@ -118,20 +125,18 @@ def _tree(points: FloatArray) -> cKDTree:
     return cKDTree(np.array(points, dtype=float), leafsize=16, balanced_tree=False)
 
 
-class _OutcomeIndex:
-    """Exact kNN over the rows ``[0, n)`` of a growing outcome array: a kd-tree over
-    ``[0, tree_end)`` and a scanned buffer ``[tree_end, n)``.
+class _Tiers:
+    """A kd-tree over the rows ``[0, tree_end)`` of a growing array and a scanned buffer
+    ``[tree_end, n)``.
 
     The tree is rebuilt over all rows when the buffer reaches ``max(BUFFER_MIN, n // BUFFER_DIV)``
     rows: the boundary is a pure function of ``n``, and the amortised build work per insert is
-    ``BUFFER_DIV`` point-builds (about 2 us at 100k in 2-D). A query costs one tree query plus a
-    scan of at most ``n / BUFFER_DIV`` rows (cheaper than a second tree query, whose Python
-    overhead is about 10 us).
-
-    Tree answers are re-scored with :func:`outcome_sq_distances`. The tree is asked for one point
-    more than needed; if that extra point is not clearly farther (relative slack ``_REL``, far
-    above the rounding differences) than the ``k``-th answer, the query is repeated asking for
-    more, so ties and near-ties are decided exactly.
+    ``BUFFER_DIV`` point-builds. A query costs one tree query plus a scan of at most
+    ``n / BUFFER_DIV`` rows (cheaper than a second tree query, whose Python overhead is about
+    10 us). Tree answers are re-scored canonically; the tree is asked for one point more than
+    needed, and if that extra point is not clearly farther (relative slack ``_REL``, far above
+    the rounding differences) than the ``k``-th answer, the query is repeated asking for more, so
+    ties and near-ties are decided exactly.
     """
 
     BUFFER_MIN = 2048
@@ -141,6 +146,10 @@ class _OutcomeIndex:
     def __init__(self) -> None:
         self.tree_end = 0
         self.tree: cKDTree | None = None
+
+    def bounded(self, d2k: FloatArray, last: float) -> bool:
+        """Whether the tree's farthest returned distance ``last`` proves ``d2k`` complete."""
+        return not last < np.inf or bool(d2k[-1] < last * last * (1.0 - self._REL))
 
     def boundary(self, tree_end: int, n: int) -> int:
         """The tree's extent after the ``n``-th point arrives."""
@@ -153,13 +162,29 @@ class _OutcomeIndex:
             self.tree_end = end
             self.tree = _tree(y[:end])
 
+    def next_boundary(self, tree_end: int) -> int:
+        """The smallest ``n > tree_end`` at which :meth:`boundary` moves the tree's extent:
+        ``t = n - tree_end`` is the smallest ``t >= BUFFER_MIN`` with
+        ``t >= (tree_end + t) // BUFFER_DIV`` (``t - (tree_end + t) // BUFFER_DIV`` does not
+        decrease with ``t``, and ``t >= tree_end / (BUFFER_DIV - 1)`` satisfies it)."""
+        lo, div = self.BUFFER_MIN, self.BUFFER_DIV
+        t = max(lo, -(-tree_end // (div - 1)))
+        while t > lo and t - 1 >= (tree_end + t - 1) // div:
+            t -= 1
+        return tree_end + t
+
     def rebuild(self, y: FloatArray, n: int) -> None:
-        """The index of a memory grown one point at a time to ``n`` rows."""
+        """The index of a memory grown one point at a time to ``n`` rows (one tree build)."""
         end = 0
-        for i in range(1, n + 1):
-            end = self.boundary(end, i)
+        while (nxt := self.next_boundary(end)) <= n:
+            end = nxt
         self.tree_end = end
         self.tree = _tree(y[:end]) if end > 0 else None
+
+
+class _OutcomeIndex(_Tiers):
+    """Exact kNN over a growing outcome array (:class:`_Tiers`, about 2 us of amortised build
+    per insert at 100k in 2-D), re-scored with :func:`outcome_sq_distances`."""
 
     def query_one(
         self, yt: FloatArray, n: int, q: FloatArray, k: int, extra: int = 1
@@ -195,7 +220,7 @@ class _OutcomeIndex:
         d2k = d2[order]
         # ask the tree for more points unless its answer already bounds the k-th distance; with
         # the whole tree asked (``last`` = inf) the answer is exact: stop (also when d2 is inf)
-        if last < np.inf and not d2k[-1] < last * last * (1.0 - self._REL):
+        if not self.bounded(d2k, last):
             return self.query_one(yt, n, q, k, extra=max(2 * extra, 8))
         return d2k, ix[order]
 
@@ -251,6 +276,11 @@ class _OutcomeIndex:
         return d2k, ixk
 
 
+class _ActionTiers(_Tiers):
+    """The tiers of the action kd-tree (queried by ``Memory._nearest_action_sq``, which scans
+    the buffer with the float32 filter and re-scores with :func:`action_sq_distances`)."""
+
+
 def _positive_int(name: str, value: object) -> int:
     if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
         raise ValueError(f"{name} must be a positive integer, got {value!r}")
@@ -288,6 +318,13 @@ class Memory:
         self._max_norm = 0.0
         self._oindex = _OutcomeIndex()
         self._ocache: tuple[int, bytes, FloatArray, IntArray] | None = None
+        # on-demand action queries: a kd-tree tier in low dimension, else the float32 scan with
+        # a per-point cache of computed neighbourhoods (``_hood``)
+        self._aindex = _ActionTiers() if self._n_a <= _TREE_MAX_DIM else None
+        self._hood_k = 0  # k of the cached neighbourhoods (0: none cached yet)
+        self._hood_idx = np.empty((0, 0), dtype=np.int64)
+        self._hood_d2 = np.empty((0, 0))
+        self._hood_at = np.empty(0, dtype=np.int64)  # memory size each was exact for; -1: none
         self._grow(1024)
 
     # ------------------------------------------------------------------ basics
@@ -343,6 +380,11 @@ class Memory:
             self._kd2 = grown(self._kd2, (cap, self._k))
             self._var = grown(self._var, (cap,))
             self._rthr = grown(self._rthr, (cap,))
+        if self._hood_k:
+            self._hood_idx = grown(self._hood_idx, (cap, self._hood_k))
+            self._hood_d2 = grown(self._hood_d2, (cap, self._hood_k))
+            self._hood_at = grown(self._hood_at, (cap,))
+            self._hood_at[n:] = -1
         self._cap = cap
 
     # ------------------------------------------------------------------ insertion
@@ -412,6 +454,8 @@ class Memory:
         self._n = n + 1
         self._ocache = None
         self._oindex.grew(self._y, self._n)
+        if self._aindex is not None:
+            self._aindex.grew(self._a, self._n)
 
     def _band(self, xx: float) -> float:
         """Bound on ``|scan - exact|`` of the squared distances from ``x`` (``|x|^2 = xx``).
@@ -423,14 +467,14 @@ class Memory:
         s = (xx**0.5 + self._max_norm) ** 2
         return 2.0 * (self._n_a + 5) * _EPS32 * s * 1.01 + 1e-30
 
-    def _scan(self, x: FloatArray, xx: float, n: int, band: float) -> Float32Array:
+    def _scan(self, x: FloatArray, xx: float, n: int, band: float, start: int = 0) -> Float32Array:
         """float32 ``g_p`` with ``exact_p - 3 band / 2 <= g_p <= exact_p - band / 2`` for the
-        squared distances from ``x`` to the first ``n`` stored actions (one ``sgemv``)."""
+        squared distances from ``x`` to the stored actions ``[start, n)`` (one ``sgemv``)."""
         v = self._v
         v[: self._n_a] = x
         v[: self._n_a] *= -2.0
         v[self._n_a + 1] = xx - band
-        return v @ self._mt[:, :n]
+        return v @ self._mt[:, start:n]
 
     @staticmethod
     def _scan_threshold(g: Float32Array, kk: int, band: float) -> np.float32:
@@ -562,20 +606,94 @@ class Memory:
         return np.sqrt(d2), ix
 
     def _nearest_action_sq(self, x: FloatArray, kk: int) -> tuple[FloatArray, IntArray]:
-        n = self._n
+        """Exact squared distances and indices of the ``kk`` stored actions nearest to ``x``."""
         if kk == 0:
             return np.empty(0), np.empty(0, dtype=np.int64)
         xx = float(x @ x)
-        if n <= _SCAN_EXACT_MAX or not xx <= _MAX_NORM2:
-            cand = np.arange(n, dtype=np.int64)
-            d2 = action_sq_distances(self._a[:n], x)
+        t = self._aindex
+        if t is None or t.tree is None or not xx <= _MAX_NORM2:
+            d2, ix = self._action_candidates(x, xx, kk, 0, np.inf)
+            order = np.argsort(d2, kind="stable")[:kk]  # ix ascending: ties by index
+            return d2[order], ix[order]
+        extra = 1
+        while True:  # tree tier [0, tree_end) and scanned buffer (see _Tiers)
+            m = min(kk + extra, t.tree_end)
+            dist, tix = t.tree.query(x, k=m)
+            tix = np.atleast_1d(tix).astype(np.int64)
+            last = float(np.atleast_1d(dist)[-1]) if m < t.tree_end else np.inf
+            td2 = action_sq_distances(self._a[tix], x)
+            bound = float(np.partition(td2, kk - 1)[kk - 1]) if m >= kk else np.inf
+            bd2, bix = self._action_candidates(x, xx, kk, t.tree_end, bound)
+            d2 = np.concatenate((td2, bd2))
+            ix = np.concatenate((tix, bix))
+            order = np.lexsort((ix, d2))[:kk]
+            d2k = d2[order]
+            if t.bounded(d2k, last):
+                return d2k, ix[order]
+            extra = max(2 * extra, 8)
+
+    def _action_candidates(
+        self, x: FloatArray, xx: float, kk: int, start: int, bound: float
+    ) -> tuple[FloatArray, IntArray]:
+        """Canonical squared distances and ascending indices of stored actions in
+        ``[start, n)``, a superset of those among the ``kk`` nearest to ``x`` there whose
+        distance is at most ``bound``: all of them for short ranges, else the float32 scan's
+        candidates (``g_p <= exact_p``, so ``exact_p <= t`` implies ``g_p <= t``)."""
+        n = self._n
+        if n - start <= _SCAN_EXACT_MAX or not xx <= _MAX_NORM2:
+            ix = np.arange(start, n, dtype=np.int64)
+            d2 = action_sq_distances(self._a[start:n], x)
+            if bound < np.inf:
+                keep = d2 <= bound
+                return d2[keep], ix[keep]
+            return d2, ix
+        band = self._band(xx)
+        g = self._scan(x, xx, n, band, start)
+        thr = self._scan_threshold(g, kk, band)
+        if bound < np.inf:
+            thr = min(thr, np.float32(bound * _UP32))
+        cand = np.flatnonzero(g <= thr)
+        if cand.shape[0] > 4 * kk:  # a tighter bound from the candidates themselves
+            cand = cand[g[cand] <= self._scan_threshold(g[cand], kk, band)]
+        ix = cand + start
+        return action_sq_distances(self._a[ix], x), ix
+
+    def _hood(self, p: int, kk: int) -> IntArray:
+        """``K_p`` (``kk`` nearest stored actions of ``a_p``), computed on demand.
+
+        Without a kd-tree, each point's last answer is cached with the memory size ``s`` it was
+        exact for; the next query for ``p`` only scans the actions added since: the ``kk``
+        nearest of ``[0, n)`` are among the cached ones and those of ``[s, n)`` within the
+        cached ``kk``-th distance. Answers are identical to a full search."""
+        x = self._a[p]
+        n = self._n
+        if self._aindex is not None or kk < 1:
+            return self._nearest_action_sq(x, kk)[1]
+        if self._hood_k == 0 and kk == n:  # not yet: n = kk means kk may still grow
+            return self._nearest_action_sq(x, kk)[1]
+        if self._hood_k == 0:
+            self._hood_k = kk
+            self._hood_idx = np.empty((self._cap, kk), dtype=np.int64)
+            self._hood_d2 = np.empty((self._cap, kk))
+            self._hood_at = np.full(self._cap, -1, dtype=np.int64)
+        if kk != self._hood_k:
+            return self._nearest_action_sq(x, kk)[1]
+        s = int(self._hood_at[p])
+        if s < 0:
+            d2k, ixk = self._nearest_action_sq(x, kk)
+        elif s < n:
+            d2c, ixc = self._hood_d2[p], self._hood_idx[p]
+            bd2, bix = self._action_candidates(x, float(x @ x), kk, s, float(d2c[-1]))
+            d2 = np.concatenate((d2c, bd2))
+            ix = np.concatenate((ixc, bix))
+            order = np.lexsort((ix, d2))[:kk]
+            d2k, ixk = d2[order], ix[order]
         else:
-            band = self._band(xx)
-            g = self._scan(x, xx, n, band)
-            cand = np.flatnonzero(g <= self._scan_threshold(g, kk, band))
-            d2 = action_sq_distances(self._a[cand], x)
-        order = np.argsort(d2, kind="stable")[:kk]  # cand ascending: ties by index
-        return d2[order], cand[order]
+            return self._hood_idx[p].copy()
+        self._hood_d2[p] = d2k
+        self._hood_idx[p] = ixk
+        self._hood_at[p] = n
+        return ixk
 
     def action_neighbourhoods(self, points: ArrayLike, k: int) -> tuple[IntArray, FloatArray]:
         """``K_p`` for stored points ``p``: the ``k' = min(k, len)`` stored actions nearest to
@@ -597,17 +715,21 @@ class Memory:
         if k == self._k:
             kidx = self._kidx[p]
             return (kidx if kk == k else kidx[..., :kk]), self._var[p]
+        if p.size == 1:  # the local-linear model's one point per movement
+            kidx = self._hood(int(p.reshape(-1)[0]), kk)[None, :]
+            return kidx.reshape(*p.shape, kk), outcome_variance(self._y[kidx]).reshape(p.shape)
         uniq, inv = np.unique(p.reshape(-1).astype(np.int64), return_inverse=True)
         kidx = np.empty((uniq.shape[0], kk), dtype=np.int64)
         for j, pt in enumerate(uniq):
-            kidx[j] = self._nearest_action_sq(self._a[pt], kk)[1]
+            kidx[j] = self._hood(int(pt), kk)
         var = outcome_variance(self._y[kidx])
         return kidx[inv].reshape(*p.shape, kk), var[inv].reshape(p.shape)
 
     # ------------------------------------------------------------------ state
     def state(self) -> dict[str, Any]:
-        """Nested dict of arrays + JSON (``sgim.io.save_state``); indices are rebuilt from it."""
-        return {
+        """Nested dict of arrays + JSON (``sgim.io.save_state``): the pairs and, with
+        ``neighbourhood_k`` set, the kept neighbourhoods' indices (the rest is rebuilt)."""
+        st: dict[str, Any] = {
             "version": _STATE_VERSION,
             "n_a": self._n_a,
             "n_y": self._n_y,
@@ -615,26 +737,32 @@ class Memory:
             "actions": self._a[: self._n].copy(),
             "outcomes": self._y[: self._n].copy(),
         }
+        if self._k is not None:
+            st["neighbourhoods"] = self._kidx[: self._n].copy()
+        return st
 
     @classmethod
     def from_state(cls, state: dict[str, Any]) -> Memory:
         """Rebuild a memory from :meth:`state`; it answers bit-identically to the original.
 
-        With ``neighbourhood_k`` set, the points are re-inserted in order, which costs as much as
-        the original inserts (``docs/inverse_model.md``); without, the tree is built once.
-        """
+        One vectorised pass: the arrays are copied, the kd-trees built once, and kept
+        neighbourhoods' distances and variances recomputed canonically from their saved indices
+        (a version-1 state, which has no indices, re-inserts the points in order)."""
         try:
             version = state["version"]
             n_a, n_y, k = state["n_a"], state["n_y"], state["neighbourhood_k"]
             actions = np.asarray(state["actions"], dtype=float)
             outcomes = np.asarray(state["outcomes"], dtype=float)
+            hoods = state.get("neighbourhoods") if k is not None else None
+            if version == _STATE_VERSION and k is not None and hoods is None:
+                raise KeyError("neighbourhoods")
         except KeyError as exc:
             raise ValueError(f"memory state: missing field {exc.args[0]!r}") from None
-        if version != _STATE_VERSION:
+        if version != _STATE_VERSION and version not in _OLD_STATE_VERSIONS:
             raise ValueError(f"memory state: version must be {_STATE_VERSION}, got {version!r}")
         mem = cls(n_a, n_y, neighbourhood_k=k)
         a, y = mem._validated(actions.reshape(-1, mem.n_a), outcomes.reshape(-1, mem.n_y))
-        if mem._k is not None:
+        if mem._k is not None and hoods is None:
             mem.add(a, y)
             return mem
         m = a.shape[0]
@@ -652,4 +780,35 @@ class Memory:
         mem._max_norm = float(np.sqrt(norms2.max())) if m else 0.0
         mem._n = m
         mem._oindex.rebuild(mem._y, m)
+        if mem._aindex is not None:
+            mem._aindex.rebuild(mem._a, m)
+        if hoods is not None:
+            mem._restore_neighbourhoods(np.asarray(hoods))
         return mem
+
+    def _restore_neighbourhoods(self, kidx: NDArray[Any]) -> None:
+        """Kept neighbourhoods from their saved indices: distances, variances and bounds are
+        recomputed with the canonical functions (batch-independent, so the bits are those of
+        the inserts), block by block to bound the temporary memory."""
+        k, n = self._k, self._n
+        assert k is not None
+        if kidx.shape != (n, k) or not np.issubdtype(kidx.dtype, np.integer):
+            raise ValueError(
+                f"memory state: neighbourhoods must be integers of shape ({n}, {k}), "
+                f"got {kidx.dtype} {kidx.shape}"
+            )
+        kk = min(k, n)
+        real = kidx[:, :kk]
+        if n and (real.min() < 0 or real.max() >= n or np.any(kidx[:, kk:] != _NO_INDEX)):
+            raise ValueError(f"memory state: neighbourhoods must hold indices in [0, {n})")
+        self._kidx[:n] = kidx
+        self._kd2[:n, kk:] = np.inf
+        for lo in range(0, n, _RESTORE_BLOCK):
+            hi = min(n, lo + _RESTORE_BLOCK)
+            blk = real[lo:hi]
+            d2 = action_sq_distances(self._a[blk], self._a[lo:hi, None, :])
+            if np.any(np.diff(d2, axis=1) < 0):
+                raise ValueError("memory state: neighbourhoods are not sorted by distance")
+            self._kd2[lo:hi, :kk] = d2
+            self._var[lo:hi] = outcome_variance(self._y[blk])
+        self._rthr[:n] = self._kd2[:n, k - 1] * _UP32
