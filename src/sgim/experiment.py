@@ -267,17 +267,23 @@ class Trace:
             p["demo_source"].append(np.array([demo.source], dtype=np.int64))
 
     def arrays(self) -> dict[str, np.ndarray]:
+        """The whole trace; the parts are compacted into one array each (a long run appends
+        millions of one-row arrays, whose per-object overhead would dominate its memory)."""
         empty = self.empty()
-        return {
+        whole = {
             k: np.concatenate([empty[k], *v]).astype(empty[k].dtype) for k, v in self.parts.items()
         }
+        self.parts = {k: [v] for k, v in whole.items()}
+        return {k: v.copy() for k, v in whole.items()}
 
     def own_outcomes(self) -> FloatArray:
         """Outcomes of the movements whose status is OK (demonstrations are not movements)."""
         if not self.parts["outcomes"]:
             return np.zeros((0, self.n_y))
-        outcomes = np.concatenate(self.parts["outcomes"])
-        status = np.concatenate(self.parts["status"])
+        for k in ("outcomes", "status"):
+            if len(self.parts[k]) > 1:
+                self.parts[k] = [np.concatenate(self.parts[k])]
+        outcomes, status = self.parts["outcomes"][0], self.parts["status"][0]
         return outcomes[status == Status.OK]
 
     def load(self, arrays: dict[str, np.ndarray]) -> None:

@@ -649,10 +649,10 @@ class Memory:
             return d2, ix
         band = self._band(xx)
         g = self._scan(x, xx, n, band, start)
-        thr = self._scan_threshold(g, kk, band)
-        if bound < np.inf:
-            thr = min(thr, np.float32(bound * _UP32))
-        cand = np.flatnonzero(g <= thr)
+        if bound < np.inf:  # a known bound (the tree's or the cache's kk-th) is enough
+            cand = np.flatnonzero(g <= np.float32(bound * _UP32))
+        else:
+            cand = np.flatnonzero(g <= self._scan_threshold(g, kk, band))
         if cand.shape[0] > 4 * kk:  # a tighter bound from the candidates themselves
             cand = cand[g[cand] <= self._scan_threshold(g[cand], kk, band)]
         ix = cand + start

@@ -1,0 +1,109 @@
+"""A long SAGG-RIAC run: wall time, peak memory and the time a resumed run takes to start.
+
+Runs ``sgim.experiment.run`` (the default learner) on the 7-joint ``arm7-classic`` arm with an
+evaluation (and checkpoint) every ``--eval-every`` movements, in two sessions of one process:
+the first is stopped right after the last checkpoint before the end, the second resumes it
+(``resume=True``) and finishes. Printed and written to ``benchmarks/results/long_run.json``:
+
+- ``wall_s``: both sessions together (the uninterrupted run's wall time plus one resume);
+- the run's own breakdown (``result.json``'s ``timing_s``: learner, environment, evaluation, io);
+- ``peak_rss_mb``: the process's peak resident memory (``getrusage``);
+- ``resume_start_s``: from the resume call to its first movement done (configuration, checkpoint
+  load, memory and interest model rebuilt from their state).
+
+    python benchmarks/long_run.py --movements 1000000 --eval-every 100000
+    python benchmarks/long_run.py --movements 200000 --eval-every 100000   # shorter
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")  # before numpy (see sgim.memory)
+
+import argparse  # noqa: E402
+import platform  # noqa: E402
+import resource  # noqa: E402
+import tempfile  # noqa: E402
+import time  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
+
+from sgim.evaluation import Evaluation  # noqa: E402
+from sgim.experiment import RunConfig, run  # noqa: E402
+from sgim.io import atomic_write_json  # noqa: E402
+
+RESULTS = Path(__file__).parent / "results" / "long_run.json"
+
+
+class _Stop(Exception):
+    """Raised by the progress callback to end the first session after a checkpoint."""
+
+
+def long_run(env: str, movements: int, eval_every: int, seed: int, out: Path) -> dict[str, Any]:
+    config = RunConfig(env=env, movements=movements, eval_every=eval_every, seed=seed)
+    stop_at = (movements - 1) // eval_every * eval_every  # the last checkpoint before the end
+    t0 = time.perf_counter()
+
+    def stop(movement: int, total: int, ev: Evaluation | None) -> None:
+        if ev is not None and movement == stop_at:
+            raise _Stop
+
+    try:
+        run(config, out, progress=stop)
+    except _Stop:
+        pass
+    first = time.perf_counter() - t0
+    started: list[float] = []
+
+    def note(movement: int, total: int, ev: Evaluation | None) -> None:
+        if not started:
+            started.append(time.perf_counter())
+
+    t1 = time.perf_counter()
+    result = run(config, out, resume=True, progress=note)
+    second = time.perf_counter() - t1
+    return {
+        "env": env,
+        "movements": movements,
+        "eval_every": eval_every,
+        "resumed_at": stop_at,
+        "wall_s": first + second,
+        "first_session_s": first,
+        "second_session_s": second,
+        "resume_start_s": started[0] - t1,
+        "timing_s": result["timing_s"],
+        "final": result["final"],
+        "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+    }
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="arm7-classic")
+    parser.add_argument("--movements", type=int, default=1_000_000)
+    parser.add_argument("--eval-every", type=int, default=100_000)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--out", type=Path, default=RESULTS)
+    args = parser.parse_args()
+    with tempfile.TemporaryDirectory() as tmp:
+        r = long_run(args.env, args.movements, args.eval_every, args.seed, Path(tmp) / "run")
+    t = r["timing_s"]
+    r["command"] = (
+        f"python benchmarks/long_run.py --env {args.env} --movements {args.movements} "
+        f"--eval-every {args.eval_every} --seed {args.seed}"
+    )
+    r["machine"] = {"python": platform.python_version(), "cores": os.cpu_count()}
+    n = args.movements
+    print(
+        f"{args.env}, {n:,} movements (eval every {args.eval_every:,}): wall {r['wall_s']:.1f} s "
+        f"(learner {t['learner']:.1f}, environment {t['environment']:.1f}, evaluation "
+        f"{t['evaluation']:.1f}, io {t['io']:.1f}); learner {1e6 * t['learner'] / n:.1f} us per "
+        f"movement; peak RSS {r['peak_rss_mb']:.0f} MB; resume at {r['resumed_at']:,} started "
+        f"in {r['resume_start_s']:.2f} s"
+    )
+    atomic_write_json(args.out, r)
+
+
+if __name__ == "__main__":
+    main()
