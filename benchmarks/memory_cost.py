@@ -34,7 +34,7 @@ from scipy.spatial import cKDTree  # noqa: E402
 from sgim.envs.arm import PlanarArm  # noqa: E402
 from sgim.inverse import InverseModel  # noqa: E402
 from sgim.io import atomic_write_json  # noqa: E402
-from sgim.memory import Memory, action_sq_distances  # noqa: E402
+from sgim.memory import action_sq_distances  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "memory_cost.json"
 OPS = ("add", "nearest", "infer", "movement", "infer_batch129")
@@ -51,7 +51,7 @@ def measure(n_a: int, sizes: list[int], movements: int, seed: int) -> list[dict[
     env = PlanarArm(joints=n_a, joint_range=float(np.pi / 3), length_ratio=0.9)
     motor, y_org = env.motor_space, env.rest_outcome
     model = InverseModel()
-    memory = Memory(n_a, 2)
+    memory = model.new_memory(n_a, 2)  # the default model's indexing (on-demand neighbourhoods)
     rows: list[dict[str, Any]] = []
     for size in sizes:
         todo = size - len(memory)
@@ -95,7 +95,8 @@ def measure(n_a: int, sizes: list[int], movements: int, seed: int) -> list[dict[
         c1, w1 = _clock()
         cpu["infer_batch129"] = (c1 - c0) / reps * movements  # per call after / movements
         wall["infer_batch129"] = (w1 - w0) / reps * movements
-        # the floor of an insert: the float32 sgemv over all stored actions (see sgim.memory)
+        # the floor of a kept-list insert or an on-demand query: the float32 sgemv over all
+        # stored actions (see sgim.memory)
         x = randoms[0]
         xx = float(x @ x)
         band = memory._band(xx)

@@ -8,9 +8,13 @@ module is exact. ``docs/inverse_model.md`` has the design and the measured costs
 * **Outcomes**: a ``cKDTree`` over ``[0, b)`` and a scanned buffer ``[b, n)``; the tree is
   rebuilt when the buffer reaches ``max(2048, n/16)`` points (a pure function of ``len``), so
   the amortised cost per insert is O(log n) and nothing is rebuilt per movement.
-* **Action neighbourhoods** ``K_p`` (the ``k`` nearest stored actions of each stored action
-  ``a_p``, ``p`` itself included) are kept for every point and updated exactly on each insert: a
-  new action ``x`` enters ``K_p`` iff ``D(x, a_p)`` is below ``K_p``'s current ``k``-th distance.
+* **Action queries on demand** (``neighbourhood_k=None``): up to 12-D a kd-tree tier like the
+  outcomes' (buffer filtered by the float32 scan below); above, the float32 scan, with each asked
+  point's neighbourhood cached so that asking it again scans only the actions added since.
+* **Kept action neighbourhoods** ``K_p`` (``neighbourhood_k`` set: the ``k`` nearest stored
+  actions of each stored action ``a_p``, ``p`` itself included) are kept for every point and
+  updated exactly on each insert: a new action ``x`` enters ``K_p`` iff ``D(x, a_p)`` is below
+  ``K_p``'s current ``k``-th distance.
   One float32 matrix-vector product against all stored actions gives, within a rigorous rounding
   band, every ``D(x, a_p)^2``; it selects the few lists that change and the candidates for
   ``K_x``, which are then decided with float64 distances. Each ``K_p``'s outcome variance is
@@ -293,8 +297,9 @@ class Memory:
 
     ``neighbourhood_k`` (keyword, default 5 = SPEC's ``k_max``) is the size of the action-space
     neighbourhood ``K_p`` kept up to date for every stored point, so that
-    :meth:`action_neighbourhoods` with that ``k`` is a look-up; ``None`` keeps none (inserts are
-    then O(log n) and neighbourhoods are computed on demand). Answers are identical either way.
+    :meth:`action_neighbourhoods` with that ``k`` is a look-up (each insert then scans all
+    stored actions); ``None`` keeps none (inserts are then O(1) amortised and neighbourhoods are
+    computed on demand). Answers are identical either way.
     """
 
     def __init__(self, n_a: int, n_y: int, *, neighbourhood_k: int | None = 5) -> None:
