@@ -17,6 +17,7 @@ repetitions, ddof=1) for 10 seeds, and once over 600 actions.
 from __future__ import annotations
 
 import argparse
+import json
 import time
 from pathlib import Path
 
@@ -42,6 +43,15 @@ def noise_statistic(env: FishingRod, seed: int, n_actions: int = 20, reps: int =
     a = rng.uniform(-1.0, 1.0, (n_actions, 24))
     y = env.execute(np.repeat(a, reps, axis=0), rng).outcomes.reshape(n_actions, reps, 2)
     return float(np.sqrt(y.var(axis=1, ddof=1).mean(axis=1)).mean())
+
+
+def grid_occupancy(y: np.ndarray, shape: tuple[int, int] = (26, 16)) -> tuple[int, int]:
+    """Occupied cells of a ``shape`` grid over the bounding box of ``y`` (as the benchmark set's
+    grid, paper §5.3: 129 of 416 cells), and the number of cells."""
+    h, _, _ = np.histogram2d(
+        y[:, 0], y[:, 1], bins=list(shape), range=list(zip(y.min(0), y.max(0), strict=True))
+    )
+    return int(np.count_nonzero(h)), int(h.size)
 
 
 def histogram_figure(y: np.ndarray, rest: np.ndarray, path: Path) -> None:
@@ -82,10 +92,11 @@ def main() -> None:
         "--out", type=Path, default=ROOT / "benchmarks" / "results" / "fishing_random_casts.json"
     )
     parser.add_argument("--calibrate", action="store_true")
+    parser.add_argument("--env-params", default="{}", help="JSON FishingRod parameters")
     parser.add_argument("--noise-stat", action="store_true")
     args = parser.parse_args()
 
-    env = FishingRod(threads=args.threads)
+    env = FishingRod(threads=args.threads, **json.loads(args.env_params))
     rng = np.random.default_rng(args.seed)
     t0 = time.perf_counter()
     out = env.execute(rng.uniform(-1.0, 1.0, (args.n, 24)), rng)
@@ -114,13 +125,17 @@ def main() -> None:
         "rare_region_fraction": float(len(rare) / len(y)),
         "rare_region_mean": rare.mean(axis=0).tolist() if len(rare) else None,
         "gap_fraction": float(np.mean((y[:, 0] >= behind) & (y[:, 0] < behind + 0.25))),
+        "grid_26x16_occupied_cells": grid_occupancy(y)[0],
+        "within_0.25_of_paper_natural_0.5_0": float(
+            np.mean(np.hypot(y[:, 0] - 0.5, y[:, 1]) < 0.25)
+        ),
         "rest_outcome": env.rest_outcome.tolist(),
         "figure": str(
             args.figure.relative_to(ROOT) if args.figure.is_relative_to(ROOT) else args.figure
         ),
     }
     if args.calibrate:
-        quiet = FishingRod(noise=0.0, threads=args.threads)
+        quiet = FishingRod(**{**env.params(), "noise": 0.0})
         crng = np.random.default_rng(20240)
         xy, status = quiet.simulate(crng.uniform(-1.0, 1.0, (20_000, 24)))
         q = np.quantile(xy[status == 0], [0.0005, 0.9995], axis=0)

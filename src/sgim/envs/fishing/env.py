@@ -43,7 +43,16 @@ from numpy.typing import ArrayLike, NDArray
 
 from sgim.envs.base import Outcomes, Status, check_actions
 from sgim.envs.fishing import controller
-from sgim.envs.fishing.model import JOINT_NAMES, KP, KV, N_JOINTS, build_xml
+from sgim.envs.fishing.model import (
+    JOINT_NAMES,
+    KP,
+    KV,
+    LINE_DESIGNS,
+    LINE_LENGTH,
+    LINE_PARTICLES,
+    N_JOINTS,
+    build_xml,
+)
 from sgim.spaces import Box, FloatArray
 
 N_ACTION = 4 * N_JOINTS
@@ -87,6 +96,8 @@ class CastTrace:
     times: FloatArray
     qpos: FloatArray
     hook: FloatArray
+    #: per step, the rod tip and the line's points (hook last), ``(n, 1 + LINE_PARTICLES, 3)``
+    points: FloatArray
     status: Status
     #: time (s) of the hook's first crossing of the water (NaN if it did not land)
     landing_time: float
@@ -113,6 +124,7 @@ class FishingRod:
     kv: float = KV
     windup: float = controller.WINDUP
     rest: list[float] | None = None
+    line: str = "limit"
     name: str = "fishing"
     #: the last MuJoCo warning message captured while simulating ("" if none)
     last_warning: str = field(default="", init=False, repr=False)
@@ -156,6 +168,8 @@ class FishingRod:
             raise ValueError(f"kp and kv must be >= 0, got kp={self.kp}, kv={self.kv}")
         if self.windup <= 0:
             raise ValueError(f"windup must be > 0 s, got {self.windup}")
+        if self.line not in LINE_DESIGNS:
+            raise ValueError(f"line must be one of {LINE_DESIGNS}, got {self.line!r}")
         if self.rest is None:
             rest = controller.REST.copy()
         else:
@@ -174,15 +188,16 @@ class FishingRod:
     # -- construction -------------------------------------------------------------------------
 
     def _build(self) -> None:
-        xml = build_xml(timestep=self.timestep, kp=self.kp, kv=self.kv)
+        xml = build_xml(timestep=self.timestep, kp=self.kp, kv=self.kv, line=self.line)
         self._model = mujoco.MjModel.from_xml_string(xml)
         self._datas = [mujoco.MjData(self._model) for _ in range(self.threads)]
         self._pool = mj_rollout.Rollout(nthread=self.threads if self.threads > 1 else 0)
         self._lock = threading.Lock()
-        self._out_buf = self._ctrl_buf = np.empty(0)
+        self._out_buf = self._ctrl_buf = self._sens_buf = np.empty(0)
         m = self._model
-        self._hook_q = int(m.jnt_qposadr[m.joint("hook_x").id])
-        self._hook_vz = 1 + m.nq + int(m.jnt_dofadr[m.joint("hook_z").id])
+        self._hook_s = int(m.sensor("hook").adr[0])  # hook (x, y, z) in the sensor data
+        self._hook_vs = int(m.sensor("hook_vel").adr[0])
+        self._nsens = int(m.nsensordata)
         self._nstate = int(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_FULLPHYSICS))
         self._qvel_slice = slice(1 + m.nq, 1 + m.nq + m.nv)
         with self._captured_warnings():
@@ -196,15 +211,10 @@ class FishingRod:
         for j, name in enumerate(JOINT_NAMES):
             d.qpos[m.jnt_qposadr[m.joint(name).id]] = q[j]
         mujoco.mj_kinematics(m, d)
-        tip = d.site("tip").xpos.copy()
-        seg = float(m.tendon_lengthspring[0, 1])
-        slides = [i for i in range(m.njnt) if m.jnt_type[i] == mujoco.mjtJoint.mjJNT_SLIDE]
-        for i in range(len(slides) // 3):  # line particles hang straight below the tip
-            adr = int(m.jnt_qposadr[slides[3 * i]])
-            d.qpos[adr : adr + 3] = tip - np.array([0.0, 0.0, seg * (i + 1)])
+        _hang_line(m, d)
         d.ctrl[:N_JOINTS] = q
         damping = m.dof_damping.copy()
-        line_dofs = [int(m.jnt_dofadr[i]) for i in slides]
+        line_dofs = _line_dofs(m)
         n_settle = int(round(SETTLE_TIME / self.timestep))
         m.dof_damping[line_dofs] *= SETTLE_DRAG
         try:
@@ -220,7 +230,8 @@ class FishingRod:
         mujoco.mj_forward(m, d)
         state = np.empty(self._nstate)
         mujoco.mj_getState(m, d, state, mujoco.mjtState.mjSTATE_FULLPHYSICS)
-        hook = d.qpos[self._hook_q : self._hook_q + 3].copy()
+        self._sens0 = d.sensordata.copy()
+        hook = d.site("hook").xpos.copy()
         lo, hi = POSTURE_LIMITS[:, 0], POSTURE_LIMITS[:, 1]
         outside = (q < lo) | (q > hi)
         status, problem = Status.OK, ""
@@ -302,6 +313,7 @@ class FishingRod:
             "kv": self.kv,
             "windup": self.windup,
             "rest": None if self.rest is None else list(self.rest),
+            "line": self.line,
         }
 
     def __getstate__(self) -> dict[str, object]:
@@ -360,6 +372,24 @@ class FishingRod:
                 self._run(p0, p1, p2, dur, xy, status, np.full(B, np.nan))
         return xy, status
 
+    def line_stretch(self, actions: ArrayLike) -> FloatArray:
+        """Largest line stretch of noise-free casts up to their landing, ``(B, 2)``: the line's
+        length (sum of its segments) / ``LINE_LENGTH`` - 1, and the largest segment's
+        stretch (segment length / rest length - 1). NaN for casts flagged at the start."""
+        a = check_actions(actions, self.motor_space)
+        B = a.shape[0]
+        out = np.full((B, 2), np.nan)
+        if self._start_status != Status.OK or not B:
+            return out
+        out[:] = -np.inf
+        p0, p1, p2, dur = controller.decode(a)
+        status = np.full(B, Status.OK, dtype=np.int8)
+        with self._lock, self._captured_warnings():
+            self._run(
+                p0, p1, p2, dur, np.full((B, 2), np.nan), status, np.full(B, np.nan), stretch=out
+            )
+        return out
+
     def trace(
         self, action: ArrayLike, rng: np.random.Generator | None = None, *, extra: float = 0.25
     ) -> CastTrace:
@@ -384,21 +414,38 @@ class FishingRod:
                 n_extra = int(math.ceil((until - last[0]) / self.timestep - 1e-9))
                 if n_extra > 0:
                     step = int(round(last[0] / self.timestep))
-                    out = self._rollout(last[None, :], p0, p1, p2, dur, step, n_extra)
+                    out, _ = self._rollout(last[None, :], p0, p1, p2, dur, step, n_extra)
                     record.append(out[0].copy())
         states = np.concatenate(record, axis=0)
         if status[0] == Status.OK:
             states = states[states[:, 0] <= t_land[0] + extra + 0.5 * self.timestep]
         nq = self._model.nq
         ok = status[0] == Status.OK
+        qpos = states[:, 1 : 1 + nq].copy()
+        points = self.line_points(qpos)
         return CastTrace(
             times=states[:, 0].copy(),
-            qpos=states[:, 1 : 1 + nq].copy(),
-            hook=states[:, 1 + self._hook_q : 4 + self._hook_q].copy(),
+            qpos=qpos,
+            hook=points[:, -1].copy(),
+            points=points,
             status=Status(int(status[0])),
             landing_time=float(t_land[0]),
             outcome=normalise(xy[0]) if ok else self._rest_xy.copy(),
         )
+
+    def line_points(self, qpos: ArrayLike) -> FloatArray:
+        """World positions ``(n, 1 + LINE_PARTICLES, 3)`` of the rod tip and the line's points
+        (hook last) for ``(n, nq)`` joint positions (forward kinematics)."""
+        q = np.atleast_2d(np.asarray(qpos, dtype=float))
+        m = self._model
+        d = mujoco.MjData(m)
+        out = np.empty((q.shape[0], self._hook_s // 3 + 1, 3))
+        for k, row in enumerate(q):
+            d.qpos[:] = row
+            mujoco.mj_kinematics(m, d)
+            mujoco.mj_sensorPos(m, d)
+            out[k] = d.sensordata[: self._hook_s + 3].reshape(-1, 3)
+        return out
 
     def _rollout(
         self,
@@ -409,17 +456,21 @@ class FishingRod:
         dur: FloatArray,
         step: int,
         n: int,
-    ) -> FloatArray:
+    ) -> tuple[FloatArray, FloatArray]:
         """``n`` steps from states ``s0`` (at step index ``step``) under the Bezier references.
 
-        Returns a view into a reused buffer ``(B, n, nstate)``, valid until the next call.
+        Returns views into reused buffers, valid until the next call: the states after each
+        step ``(B, n, nstate)`` and the sensor data ``(B, n, nsensordata)`` computed *before* each
+        step (``[:, k]`` describes the state at step ``step + k``).
         """
         b = s0.shape[0]
         size = b * n * self._nstate
         if self._out_buf.size < size:
             self._out_buf = np.empty(size)
             self._ctrl_buf = np.empty(b * n * 2 * N_JOINTS)
+            self._sens_buf = np.empty(b * n * self._nsens)
         out = self._out_buf[:size].reshape(b, n, self._nstate)
+        sens = self._sens_buf[: b * n * self._nsens].reshape(b, n, self._nsens)
         ctrl = self._ctrl_buf[: b * n * 2 * N_JOINTS].reshape(b, n, 2 * N_JOINTS)
         t = (step + np.arange(n, dtype=float)) * self.timestep  # ctrl held over [t, t + dt)
         controller.references(self._rest_q, p0, p1, p2, dur, t, self.windup, out=ctrl)
@@ -430,9 +481,10 @@ class FishingRod:
             ctrl,
             nstep=n,
             state=out,
+            sensordata=sens,
             skip_checks=True,
         )
-        return out
+        return out, sens
 
     def _bad(self, states: FloatArray, first_step: int) -> NDArray[np.bool_]:
         """Diverged states ``(..., nstate)``: a speed above ``MAX_SPEED``, NaN, or time stalled.
@@ -460,54 +512,111 @@ class FishingRod:
         status: NDArray[np.int8],
         t_land: FloatArray,
         record: list[FloatArray] | None = None,
+        stretch: FloatArray | None = None,
     ) -> None:
         """Roll the casts out in chunks until each lands, diverges or times out (in place).
 
-        Divergence is checked on the last state of every chunk (NaN and a stalled clock persist)
-        and on every step up to a landing.
+        The hook's height comes from the sensor data, one step behind the states: sensors
+        ``[:, k]`` describe the state at step ``step + k``, so a landing found at ``k`` is
+        between the states at steps ``step + k - 1`` and ``step + k``. Divergence is checked on
+        the last state of every chunk (NaN and a stalled clock persist) and on every state up to
+        a landing. ``stretch`` ``(B, 2)``, if given, receives the largest line stretch up to the
+        landing: total length of the line's segments / ``LINE_LENGTH`` - 1, and the largest
+        single segment's stretch.
         """
         dt = self.timestep
-        hx = 1 + self._hook_q  # index of the hook's x in the state vector (after time)
+        hs = self._hook_s  # index of the hook's x in the sensor data
         n_max = int(math.ceil(self.time_limit / dt - 1e-9))
         windup_steps = self.windup / dt
-        active = np.arange(p0.shape[0])
-        state = np.tile(self._state0, (p0.shape[0], 1))
+        B = p0.shape[0]
+        active = np.arange(B)
+        state = np.tile(self._state0, (B, 1))
+        last = np.tile(self._sens0, (B, 1))  # sensors of the state at `step`
         step = 0
         while active.size and step < n_max:
-            n = min(self._chunk(state[active]), n_max - step)
+            n = min(self._chunk(last[active]), n_max - step)
             s0 = state[active]
-            out = self._rollout(s0, p0[active], p1[active], p2[active], dur[active], step, n)
+            out, sens = self._rollout(s0, p0[active], p1[active], p2[active], dur[active], step, n)
             self.steps_simulated += n * int(active.size)
             if record is not None:
                 record.append(out[0].copy())
-            landed = out[:, :, hx + 2] <= 0.0
+            landed = sens[:, :, hs + 2] <= 0.0
             first_land = np.where(landed.any(axis=1), np.argmax(landed, axis=1), n)
+            if stretch is not None:
+                self._stretch(sens, first_land, stretch, active)
             done = self._bad(out[:, -1:], step + n - 1)[:, 0] | (first_land < n)
             for r in np.flatnonzero(done):
                 row, k = int(active[r]), int(first_land[r])
-                if k == n or self._bad(out[r, : k + 1], step).any():
+                if k == n or self._bad(out[r, :k], step).any():
                     status[row] = Status.DIVERGED
                     continue
-                prev = out[r, k - 1] if k > 0 else s0[r]
-                z0, z1 = prev[hx + 2], out[r, k, hx + 2]
-                lam = z0 / (z0 - z1) if z0 > z1 else 1.0
-                xy[row] = prev[hx : hx + 2] + lam * (out[r, k, hx : hx + 2] - prev[hx : hx + 2])
-                t_land[row] = (step + k + lam) * dt
-                if step + k + lam < windup_steps:
+                prev = sens[r, k - 1] if k > 0 else last[active[r]]
+                h0, h1 = prev[hs : hs + 3], sens[r, k, hs : hs + 3]
+                lam = h0[2] / (h0[2] - h1[2]) if h0[2] > h1[2] else 1.0
+                xy[row] = h0[:2] + lam * (h1[:2] - h0[:2])
+                t_land[row] = (step + k - 1 + lam) * dt
+                if step + k - 1 + lam < windup_steps:
                     status[row] = Status.INFEASIBLE_START
                     xy[row] = np.nan
             keep = ~done
             state[active[keep]] = out[keep, -1]
+            last[active[keep]] = sens[keep, -1]
             active = active[keep]
             step += n
         status[active] = Status.TIMEOUT
 
-    def _chunk(self, states: FloatArray) -> int:
-        """Steps until the soonest possible landing among ``states`` (see ``FALL_ACCEL``)."""
-        z = states[:, 1 + self._hook_q + 2]
-        vz = states[:, self._hook_vz]
+    def _stretch(
+        self,
+        sens: FloatArray,
+        first_land: NDArray[np.int_],
+        acc: FloatArray,
+        rows: NDArray[np.int_],
+    ) -> None:
+        """Fold the chunk's line stretch (steps up to each landing) into ``acc[rows]``."""
+        b, n = sens.shape[:2]
+        pts = sens[:, :, : self._hook_s + 3].reshape(b, n, -1, 3)
+        seg = np.linalg.norm(np.diff(pts, axis=2), axis=-1)
+        rest = LINE_LENGTH / LINE_PARTICLES
+        per_step = np.stack([seg.sum(-1) / LINE_LENGTH - 1.0, seg.max(-1) / rest - 1.0], axis=-1)
+        valid = np.arange(n)[None, :] <= first_land[:, None]
+        worst = np.where(valid[..., None], per_step, -np.inf).max(axis=1)
+        acc[rows] = np.fmax(acc[rows], worst)
+
+    def _chunk(self, sens: FloatArray) -> int:
+        """Steps until the soonest possible landing among casts whose latest sensor data are
+        ``sens`` (see ``FALL_ACCEL``; the chunk length changes the speed, never the results)."""
+        z = sens[:, self._hook_s + 2]
+        vz = sens[:, self._hook_vs + 2]
         t = (vz + np.sqrt(vz * vz + 2.0 * FALL_ACCEL * np.maximum(z, 0.0))) / FALL_ACCEL
         return int(np.clip(np.min(t) / self.timestep, CHUNK_MIN, CHUNK_MAX))
+
+
+def _line_dofs(m: Any) -> list[int]:
+    """DOF indices of the line: the particles' slides or the chain links' hinges."""
+    names = ("link", "line", "hook")
+    return [int(m.jnt_dofadr[i]) for i in range(m.njnt) if m.joint(i).name.startswith(names)]
+
+
+def _hang_line(m: Any, d: Any) -> None:
+    """Pose the line hanging straight down from the rod tip (``d`` has its kinematics done).
+
+    Particle lines: each particle one segment length below the previous; chain: the first link's
+    two hinges ``(a, b)`` about y then z of the rod's last segment point it down,
+    ``R_y(a) R_z(b) e_x = u`` with ``u`` the downward direction in that frame:
+    ``b = asin(u_y)``, ``a = atan2(-u_z, u_x)``; the other links continue straight.
+    """
+    seg = LINE_LENGTH / LINE_PARTICLES
+    tip = d.site("tip").xpos.copy()
+    names = [m.joint(i).name for i in range(m.njnt)]
+    if "link0_y" in names:
+        u = d.site("tip").xmat.reshape(3, 3).T @ np.array([0.0, 0.0, -1.0])
+        d.qpos[m.jnt_qposadr[m.joint("link0_y").id]] = math.atan2(-u[2], u[0])
+        d.qpos[m.jnt_qposadr[m.joint("link0_z").id]] = math.asin(float(np.clip(u[1], -1, 1)))
+    else:
+        for i, name in enumerate(n for n in names if n.endswith("_x")):
+            adr = int(m.jnt_qposadr[m.joint(name).id])
+            d.qpos[adr : adr + 3] = tip - np.array([0.0, 0.0, seg * (i + 1)])
+    mujoco.mj_kinematics(m, d)
 
 
 _WARNING_LOCK = threading.Lock()

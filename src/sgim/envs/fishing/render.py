@@ -20,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sgim.envs.base import Status
+from sgim.envs.fishing.model import ROD_SEGMENTS
 from sgim.io import atomic_write_bytes
 
 INSTALL_HINT = (
@@ -76,33 +77,65 @@ class _Renderer:
         self.cam.lookat[:] = (2.2, 0.0, 0.9)
         self.cam.distance = 9.0
         self.cam.azimuth = 75.0
-        self.cam.elevation = -14.0
+        self.cam.elevation = -20.0
+        self.rod_geoms = {int(model.geom(f"rod{i}").id) for i in range(ROD_SEGMENTS)}
         self.rect = mujoco.MjrRect(0, 0, width, height)
         self.pixels = np.empty((height, width, 3), dtype=np.uint8)
 
-    def frame(self, data: Any, markers: NDArray[np.float64] | None = None) -> NDArray[np.uint8]:
+    def fit(self, points: NDArray[np.float64]) -> None:
+        """Aim the camera so that all ``points`` ``(n, 3)`` (and the water line) are in view.
+
+        The camera looks at the centre of their bounding box from ``distance = 0.95 r /
+        sin(fovy / 2)``, ``r`` the box's half-diagonal (the sphere around the box fills the view).
+        """
+        pts = np.asarray(points, dtype=float).reshape(-1, 3)
+        pts = pts[np.all(np.isfinite(pts), axis=1)]
+        if not len(pts):
+            return
+        lo = np.minimum(pts.min(axis=0), [np.inf, np.inf, 0.0])
+        hi = pts.max(axis=0)
+        self.cam.lookat[:] = (lo + hi) / 2
+        r = max(0.5 * float(np.linalg.norm(hi - lo)), 1.0)
+        self.cam.distance = 0.95 * r / np.sin(np.radians(self.model.vis.global_.fovy) / 2)
+
+    def frame(
+        self,
+        data: Any,
+        markers: NDArray[np.float64] | None = None,
+        landing: NDArray[np.float64] | None = None,
+    ) -> NDArray[np.uint8]:
+        """One RGB frame of ``data``: the rod drawn 2.5x thicker (light, to stand out against the
+        water), ``markers`` (the hook's path, small orange dots) and ``landing`` (a red disc on
+        the water with a red ball)."""
         mujoco.mjv_updateScene(
             self.model, data, self.opt, None, self.cam, mujoco.mjtCatBit.mjCAT_ALL, self.scene
         )
-        if markers is not None:
-            for i, p in enumerate(markers):
-                if self.scene.ngeom >= self.scene.maxgeom:
-                    break
-                last = i == len(markers) - 1
-                size = np.array([0.06 if last else 0.02, 0.0, 0.0])
-                rgba = np.array([1.0, 0.1, 0.1, 1.0] if last else [1.0, 0.55, 0.1, 0.8])
-                mujoco.mjv_initGeom(
-                    self.scene.geoms[self.scene.ngeom],
-                    mujoco.mjtGeom.mjGEOM_SPHERE,
-                    size,
-                    np.asarray(p, dtype=float),
-                    np.eye(3).reshape(-1),
-                    rgba.astype(np.float32),
-                )
-                self.scene.ngeom += 1
+        for g in self.scene.geoms[: self.scene.ngeom]:
+            if g.objtype == mujoco.mjtObj.mjOBJ_GEOM and g.objid in self.rod_geoms:
+                g.size[:2] *= 2.5
+                g.rgba[:] = (0.85, 0.45, 0.1, 1.0)
+        for p in [] if markers is None else markers:
+            self._add(mujoco.mjtGeom.mjGEOM_SPHERE, (0.025, 0, 0), p, (1.0, 0.55, 0.1, 0.9))
+        if landing is not None and np.all(np.isfinite(landing)):
+            spot = np.array([landing[0], landing[1], 0.002])
+            self._add(mujoco.mjtGeom.mjGEOM_CYLINDER, (0.25, 0.002, 0), spot, (1, 0.1, 0.1, 0.6))
+            self._add(mujoco.mjtGeom.mjGEOM_SPHERE, (0.07, 0, 0), spot, (1.0, 0.1, 0.1, 1.0))
         mujoco.mjr_render(self.rect, self.scene, self.con)
         mujoco.mjr_readPixels(self.pixels, None, self.rect, self.con)
         return np.flipud(self.pixels).copy()
+
+    def _add(self, kind: int, size: tuple[float, float, float], pos: Any, rgba: Any) -> None:
+        if self.scene.ngeom >= self.scene.maxgeom:
+            return
+        mujoco.mjv_initGeom(
+            self.scene.geoms[self.scene.ngeom],
+            kind,
+            np.asarray(size, dtype=float),
+            np.asarray(pos, dtype=float),
+            np.eye(3).reshape(-1),
+            np.asarray(rgba, dtype=np.float32),
+        )
+        self.scene.ngeom += 1
 
     def close(self) -> None:
         self.con.free()
@@ -123,9 +156,10 @@ def render_cast(
     """Render one cast of ``action`` (24 numbers in ``[-1, 1]``) to ``out_path``.
 
     ``.gif``: animation at ``fps`` frames per simulated second until shortly after the landing;
-    ``.png``: a still at time ``moment`` (s; default: the landing) with the hook's whole path
-    (small dots) and landing point (large dot). ``env`` defaults to a fresh
-    ``FishingRod()``; with ``rng`` the cast gets the env's control noise, else none.
+    ``.png``: a still at time ``moment`` (s; default: the landing) with the hook's path up to the
+    landing (small dots) and the landing point (red disc). The camera frames the whole cast.
+    ``env`` defaults to a fresh ``FishingRod()``; with ``rng`` the cast gets the env's control
+    noise, else none.
     Raises ``ValueError`` for a bad action, suffix or size and ``RenderError`` without a backend.
     """
     from sgim.envs.fishing.env import FishingRod
@@ -153,24 +187,34 @@ def render_cast(
         else:
             stop = float(times[-1])
         hook = trace.hook
+        ok = trace.status == Status.OK
+        landing = _landing_point(trace) if ok else None
+        # frame everything the cast shows: the robot, the rod and line, the hook's path
+        renderer.fit(np.concatenate([trace.points.reshape(-1, 3), [[0.0, 0.0, 0.0]]]))
         frames: list[NDArray[np.uint8]] = []
         if suffix == ".png":
-            landing = trace.landing_time if trace.status == Status.OK else stop
-            k_land = min(int(np.searchsorted(times, landing)), len(times) - 1)
-            at = landing if moment is None else float(moment)
+            at = (trace.landing_time if ok else stop) if moment is None else float(moment)
             k = min(int(np.searchsorted(times, at)), len(times) - 1)
+            k_land = min(int(np.searchsorted(times, trace.landing_time)), len(times) - 1)
             _set(model, data, trace.qpos[k])
-            path_dots = np.concatenate([hook[:k_land:10], hook[k_land : k_land + 1]])
-            frames.append(renderer.frame(data, path_dots))
+            frames.append(renderer.frame(data, hook[: (k_land if ok else k) + 1 : 10], landing))
         else:
             for t in np.arange(0.0, stop + 1e-9, 1.0 / fps):
                 k = min(int(np.searchsorted(times, t)), len(times) - 1)
                 _set(model, data, trace.qpos[k])
-                frames.append(renderer.frame(data, hook[: k + 1 : 10]))
+                landed = ok and t >= trace.landing_time
+                frames.append(renderer.frame(data, hook[: k + 1 : 10], landing if landed else None))
     finally:
         renderer.close()
     _write(frames, path, fps)
     return path
+
+
+def _landing_point(trace: Any) -> NDArray[np.float64]:
+    """World ``(x, y)`` of the landing (``trace.outcome`` de-normalised)."""
+    from sgim.envs.fishing.env import denormalise
+
+    return np.asarray(denormalise(trace.outcome), dtype=float)
 
 
 def _set(model: Any, data: Any, qpos: NDArray[np.float64]) -> None:
