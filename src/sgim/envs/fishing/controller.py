@@ -38,7 +38,7 @@ MIDDLE = np.array([[-0.8, 0.8], [-1.4, 0.3], [-0.4, 1.0], [-1.0, 1.0], [-2.6, 1.
 #: line length (2.4 m) above the water so the hanging hook is under water: every cast lands
 FINAL = np.array([[-0.6, 0.6], [-0.3, 0.0], [0.0, 0.3], [-0.3, 0.3], [-0.1, 0.2], [-0.4, 0.4]])
 #: range (s) of every joint's stroke duration
-DURATION = (0.25, 1.0)
+DURATION = (0.5, 1.0)
 #: default wind-up time (s) from the rest posture to the initial points
 WINDUP = 0.3
 

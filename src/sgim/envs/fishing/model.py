@@ -197,7 +197,7 @@ def build_xml(
     {particles}
   </worldbody>
   <tendon>{tendons}</tendon>
-  <contact>{contact_pairs(line)}</contact>
+  <contact>{contact_pairs(line, timestep)}</contact>
   <actuator>{actuators}</actuator>
   <sensor>{sensors}</sensor>
 </mujoco>
@@ -233,22 +233,32 @@ def _point_geoms(i: int, pos: str = "0 0 0") -> str:
 OBSTACLES = ("pier", "base", "upper", "fore", "hand", *(f"rod{i}" for i in range(ROD_SEGMENTS)))
 
 
-def contact_pairs(line: str) -> str:
+def contact_pairs(line: str, timestep: float) -> str:
     """The ``<pair>`` elements: line points (and chain links) x ``OBSTACLES`` with friction
     ``CONTACT_FRICTION`` (``condim`` 3), line particles and the hook's float x water
     (frictionless, ``condim`` 1)."""
     movers = list(POINT_NAMES)
+    stiff = _limit_solref(timestep)
     if line == "chain":
         movers += [f"link{i}" for i in range(LINE_PARTICLES)]
     mu = f"{CONTACT_FRICTION:g} {CONTACT_FRICTION:g} 0.005 0.0001 0.0001"
     pairs = [
-        f'<pair geom1="{g}" geom2="{o}" condim="3" friction="{mu}"/>'
+        f'<pair geom1="{g}" geom2="{o}" condim="3" friction="{mu}" {stiff}/>'
         for g in movers
         for o in OBSTACLES
     ]
     floats = [*POINT_NAMES[:-1], "float"]
-    pairs += [f'<pair geom1="{g}" geom2="water" condim="1"/>' for g in floats]
+    pairs += [f'<pair geom1="{g}" geom2="water" condim="1" {stiff}/>' for g in floats]
     return "".join(pairs)
+
+
+def _limit_solref(timestep: float, suffix: str = "") -> str:
+    """``solref``/``solimp`` attributes (``solreflimit``... with ``suffix="limit"``) of the stiff
+    constraints: the line's length limits and the contacts (``LIMIT_*``)."""
+    k = LIMIT_STIFFNESS_STEPS / timestep**2
+    b = LIMIT_DAMPING_STEPS / timestep
+    solimp = " ".join(f"{v:g}" for v in LIMIT_SOLIMP)
+    return f'solref{suffix}="{-k:.6g} {-b:.6g}" solimp{suffix}="{solimp}"'
 
 
 def _particle_line(line: str, timestep: float) -> tuple[str, str]:
@@ -256,13 +266,7 @@ def _particle_line(line: str, timestep: float) -> tuple[str, str]:
     world-frame slide joints (damping = linear air drag) joined by spatial tendons."""
     line_seg = LINE_LENGTH / LINE_PARTICLES
     if line == "limit":
-        k = LIMIT_STIFFNESS_STEPS / timestep**2
-        b = LIMIT_DAMPING_STEPS / timestep
-        solimp = " ".join(f"{v:g}" for v in LIMIT_SOLIMP)
-        segment = (
-            f'limited="true" range="0 {line_seg:.6g}" solreflimit="{-k:.6g} {-b:.6g}" '
-            f'solimplimit="{solimp}"'
-        )
+        segment = f'limited="true" range="0 {line_seg:.6g}" ' + _limit_solref(timestep, "limit")
     else:
         segment = f'springlength="0 {line_seg:.6g}" stiffness="{LINE_STIFFNESS}"'
     bodies, tendons = [], []
