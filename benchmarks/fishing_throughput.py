@@ -1,15 +1,17 @@
 """Fishing-rod throughput: casts per second on 1 and 2 threads against raw MuJoCo stepping.
 
-Runs ``--casts`` random casts (default noise) as one batch on 1 thread, then on 2 threads, then
-as ``B = 1`` calls (the sequential learner's case). The baseline is a plain Python loop of
-``mujoco.mj_step`` over the same model for the same number of physics steps as the 1-thread
-batch simulated (``FishingRod.steps_simulated``, which includes the few steps past each
+Runs ``--casts`` (1000) random casts (default noise) as one batch on 1 thread, then on 2
+threads, then as ``B = 1`` calls (the sequential learner's case). The baseline is a plain Python
+loop of ``mujoco.mj_step`` over the same model for the same number of physics steps as the
+1-thread batch simulated (``FishingRod.steps_simulated``, which includes the few steps past each
 landing), and the same loop on 2 Python threads with one ``MjData`` each (how much parallelism
 the machine gave during the run). On a shared machine wall-clock numbers are bounded by the free
 cores, so the table adds what does not depend on them: ratios of CPU time (process time of all
 threads), CPU time per cast on 1 and 2 threads, and the share of wall time spent outside
 ``mujoco.rollout`` (the serial part, which gives an Amdahl bound for 2 free cores). Each
-measurement is repeated ``--repeats`` times, interleaved, keeping the fastest. Run:
+measurement is repeated ``--repeats`` times, interleaved, keeping the fastest. It also prints
+the share of DIVERGED and TIMEOUT casts and the line stretch (``FishingRod.line_stretch``, the
+noise-free casts of the same actions: median, 99th percentile and maximum). Run:
 
     python benchmarks/fishing_throughput.py   # table + benchmarks/results/fishing_throughput.json
 """
@@ -79,7 +81,7 @@ class RolloutTimer:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--casts", type=int, default=400)
+    parser.add_argument("--casts", type=int, default=1000)
     parser.add_argument("--single", type=int, default=200, help="casts for the B = 1 timing")
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0)
@@ -121,13 +123,22 @@ def main() -> None:
         best["raw_2"] = min(best.get("raw_2", np.inf), raw_steps(env1, steps, 2)[0])
 
     n = args.casts
+    stretch = env1.line_stretch(actions)  # noise-free casts of the same actions
+    stretch = stretch[np.all(np.isfinite(stretch), axis=1)]
+    counts = np.bincount(out1.status, minlength=4)
     rate1, rate2 = n / best["batch_1"], n / best["batch_2"]
     rate_single = args.single / best["single"]
     raw_rate1 = n / best["raw_1"]  # casts/s if casts cost exactly their steps in a Python loop
     result = {
         "casts": n,
         "steps_per_cast": steps / n,
-        "status_counts": np.bincount(out1.status, minlength=4).tolist(),
+        "status_counts": counts.tolist(),
+        "diverged_share": float(counts[3] / n),
+        "timeout_share": float(counts[1] / n),
+        "stretch_median": float(np.median(stretch[:, 0])),
+        "stretch_p99": float(np.quantile(stretch[:, 0], 0.99)),
+        "stretch_max": float(stretch[:, 0].max()),
+        "segment_stretch_p99": float(np.quantile(stretch[:, 1], 0.99)),
         "casts_per_s_1_thread": rate1,
         "casts_per_s_2_threads": rate2,
         "casts_per_s_single_calls": rate_single,
@@ -155,7 +166,12 @@ def main() -> None:
     table.add_column("value", justify="right")
     rows = [
         ("steps per cast (2 ms)", f"{result['steps_per_cast']:.0f}"),
-        ("casts/s, 1 thread (batch)", f"{rate1:.0f}"),
+        ("DIVERGED share (target <= 0.5 %)", f"{result['diverged_share']:.2%}"),
+        ("TIMEOUT share (target <= 10 %)", f"{result['timeout_share']:.2%}"),
+        ("line stretch, median", f"{result['stretch_median']:.2%}"),
+        ("line stretch, 99th percentile (target <= 3 %)", f"{result['stretch_p99']:.2%}"),
+        ("line stretch, max", f"{result['stretch_max']:.2%}"),
+        ("casts/s, 1 thread (batch; target >= 150)", f"{rate1:.0f}"),
         ("casts/s, 2 threads (batch)", f"{rate2:.0f}"),
         ("casts/s, B = 1 calls", f"{rate_single:.0f}"),
         ("raw mj_step loop, us/step", f"{result['raw_step_us']:.2f}"),

@@ -3,14 +3,15 @@
 ``execute(actions (B, 24), rng)`` decodes each action into Bezier joint trajectories
 (``controller``), adds control noise, and rolls the casts out in MuJoCo (``model``) with
 ``mujoco.rollout`` on ``threads`` threads, in chunks of steps, stopping each cast at its landing:
-the first step at which the hook's height ``z`` becomes ``<= 0``. The outcome is the hook's
-``(x, y)`` at the crossing (linear interpolation between the two steps around it), normalised by
-``y = (xy - NORM_CENTRE) / NORM_HALF_SPAN``.
+the first step at which the hook's height ``z`` (its ``framepos`` sensor) becomes ``<= 0``. The
+outcome is the hook's ``(x, y)`` at the crossing (linear interpolation between the two steps
+around it), normalised by ``y = (xy - NORM_CENTRE) / NORM_HALF_SPAN``. After the crossing the
+hook floats on the water (its "float" contact), which only the trace and the pictures show.
 
 Determinism: every cast starts from the same stored state (``mjSTATE_FULLPHYSICS``, the rest
-posture settled once at construction) and the model has no constraint, so there is no solver
-warm-start or other hidden state: a cast's trajectory depends only on its action and noise, not on
-the thread that runs it, the batch it is in or the chunking. All noise for a batch is drawn from
+posture settled once at construction) and the constraint solver's warm start is disabled, so
+there is no hidden state: a cast's trajectory depends only on its action and noise, not on the
+thread that runs it, the batch it is in or the chunking. All noise for a batch is drawn from
 ``rng`` up front, in row order.
 
 Flags (``Status``); the outcome of a flagged cast is ``rest_outcome``:
@@ -59,17 +60,17 @@ N_ACTION = 4 * N_JOINTS
 
 #: affine outcome normalisation ``y = (xy - NORM_CENTRE) / NORM_HALF_SPAN`` (world metres).
 #: Derived from 20 000 uniformly random actions without noise (seed 20240, default model): the
-#: 0.05 % and 99.95 % quantiles of the landing points were x in [-2.95, 5.64] m and
-#: y in [-4.20, 4.25] m; rounded outwards to x in [-3.0, 5.7], y in [-4.25, 4.25]. Recompute with
+#: 0.05 % and 99.95 % quantiles of the landing points were x in [-3.16, 5.10] m and
+#: y in [-4.17, 4.16] m; rounded outwards to x in [-3.2, 5.1], y in [-4.2, 4.2]. Recompute with
 #: ``python benchmarks/fishing_random_casts.py --calibrate`` after changing the model.
-NORM_CENTRE = np.array([1.35, 0.0])
-NORM_HALF_SPAN = np.array([4.35, 4.25])
+NORM_CENTRE = np.array([0.95, 0.0])
+NORM_HALF_SPAN = np.array([4.15, 4.2])
 
 #: default control noise: standard deviation of the Gaussian added to each action parameter
 #: (action units, then clipped to [-1, 1]). Calibrated (docs/fishing.md) so that the mean over
 #: random actions of the outcome standard deviation over 10 repetitions,
-#: ``sqrt(mean_d var_d)`` (ddof=1), is 0.073 (paper §5.4): 0.0735 over 200 actions.
-NOISE = 0.04
+#: ``sqrt(mean_d var_d)`` (ddof=1), is 0.073 (paper §5.4): 0.0749 over 600 actions (seed 12345).
+NOISE = 0.03
 
 #: admissible rest postures (rad), per joint
 POSTURE_LIMITS = np.array(
