@@ -192,11 +192,11 @@ def test_hook_landing_during_windup_is_infeasible_start() -> None:
 
 def test_diverged_casts(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
     monkeypatch.chdir(tmp_path)  # MuJoCo would append its warnings to ./MUJOCO_LOG.TXT
-    env = FishingRod(timestep=0.005)  # stable at rest, unstable in fast casts
+    env = FishingRod(line="chain")  # rigid-link line: stable at rest, unstable in fast casts
     assert env.start_status == Status.OK
     out = env.execute(np.random.default_rng(0).uniform(-1, 1, (10, 24)), np.random.default_rng(1))
     bad = out.status == Status.DIVERGED
-    assert bad.any() and np.all(np.isfinite(out.outcomes))
+    assert bad.any() and (out.status == Status.OK).any() and np.all(np.isfinite(out.outcomes))
     np.testing.assert_array_equal(out.outcomes[bad], np.tile(env.rest_outcome, (bad.sum(), 1)))
     assert "unstable" in env.last_warning
     absurd = FishingRod(kp=1e7)  # diverges while settling the rest posture
@@ -234,6 +234,7 @@ def test_bad_actions_raise(env: FishingRod, bad: np.ndarray) -> None:
         {"windup": 0.0},
         {"rest": [0.0, 1.0]},
         {"rest": "up"},
+        {"line": "rope"},
     ],
 )
 def test_bad_parameters_raise(kwargs: dict[str, object]) -> None:
@@ -289,6 +290,8 @@ def test_render_png_and_gif(env: FishingRod, tmp_path: Path) -> None:
         assert im.size == (160, 120)
         pixels = np.asarray(im.convert("RGB"), dtype=float)
     assert pixels.std() > 5  # not a blank frame
+    red = (pixels[..., 0] > 180) & (pixels[..., 1] < 80) & (pixels[..., 2] < 80)
+    assert red.sum() >= 10  # the landing disc is drawn
     gif = render_cast(a, tmp_path / "cast.gif", env=env, fps=10, width=96, height=72)
     with Image.open(gif) as im:
         assert im.n_frames > 5 and im.size == (96, 72)
