@@ -234,11 +234,15 @@ def sweep(tmp_path_factory: pytest.TempPathFactory) -> Path:
         movements=200,
         eval_every=100,
         demo_every=50,
-        learner_params={"demos-only": {"no_such_param": 1}},
-    )  # 4 failing runs
+    )
+    for k in range(2):  # 4 failing runs: their directories hold something else
+        for space in ("small", "large"):
+            junk = out / "runs" / f"demos-only-{space}" / f"seed-{k}"
+            junk.mkdir(parents=True)
+            (junk / "no_such_param.txt").write_text("not a run")
     with ThreadPoolExecutor(2) as pool:
         result = run_sweep(preset, out, pool)
-    assert result.count("done") == 12 and result.count("failed") == 4
+    assert result.count("done") == 16 and result.count("failed") == 4
     return out
 
 
@@ -266,11 +270,11 @@ def test_summary_csv_has_one_row_per_run(sweep: Path) -> None:
     rep = build_report(sweep, figures=False)
     with rep.summary_path.open() as fh:
         rows = list(csv.DictReader(fh))
-    assert tuple(rows[0]) == SUMMARY_COLUMNS and len(rows) == 16
+    assert tuple(rows[0]) == SUMMARY_COLUMNS and len(rows) == 20
     assert [r["condition"] for r in rows[:4]] == ["random-small"] * 2 + ["random-large"] * 2
     done = [r for r in rows if r["status"] == "done"]
     failed = [r for r in rows if r["status"] == "failed"]
-    assert len(done) == 12 and {r["learner"] for r in failed} == {"demos-only"}
+    assert len(done) == 16 and {r["learner"] for r in failed} == {"demos-only"}
     r = next(r for r in done if r["condition"] == "sgim-d-large" and r["seed_index"] == "1")
     run = next(x for x in load_runs(sweep) if x.condition == "sgim-d-large" and x.seed_index == 1)
     assert float(r["final_mean_error"]) == pytest.approx(run.final_error, rel=1e-5)
@@ -292,7 +296,7 @@ def test_report_is_rebuilt_from_saved_runs_only(sweep: Path, tmp_path: Path) -> 
     assert [c["verdict"] for c in json.loads(rep.claims_path.read_text())] == [
         c["verdict"] for c in first
     ]
-    assert len(rep.rows) == 12
+    assert len(rep.rows) == 16
 
 
 def test_report_of_nothing_is_an_error(tmp_path: Path) -> None:

@@ -54,6 +54,7 @@ from sgim.sweep import (
     load_runs,
     read_sweep_file,
 )
+from sgim.types import STRATEGY_NAMES
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -67,6 +68,8 @@ FIGURES_DIR = "figures"
 REPORT_SEED = 20110824
 #: parts of a run's time in ``result.json`` ``timing_s``
 TIME_PARTS = ("environment", "learner", "evaluation", "io")
+#: ``result.json`` ``budget`` entries in the summary (``sgim.budget``)
+BUDGET_COLUMNS = (*(f"share_{n}" for n in STRATEGY_NAMES.values()), "exact_replays")
 SUMMARY_COLUMNS = (
     "condition",
     "learner",
@@ -84,6 +87,7 @@ SUMMARY_COLUMNS = (
     "learner_s",
     "evaluation_s",
     "io_s",
+    *BUDGET_COLUMNS,
     "error",
 )
 
@@ -109,7 +113,7 @@ def load_benchmark(results: Path, runs: Sequence[RunRecord]) -> BenchmarkSet:
     """The sweep's saved benchmark set, else the one the first run's configuration implies."""
     path = results / BENCHMARK_FILE
     if path.is_file():
-        return BenchmarkSet.load(path)
+        return _load_set(BenchmarkSet.load, path)
     if not runs:
         raise ConfigError(f"results: {results} holds no runs and no {BENCHMARK_FILE}")
     from sgim.envs import make_env
@@ -126,7 +130,7 @@ def load_teaching(results: Path, runs: Sequence[RunRecord]) -> TeachingSet | Non
     used (its ``teacher.teaching_set``, or the environment's default); None without one."""
     path = results / TEACHING_FILE
     if path.is_file():
-        return TeachingSet.load(path)
+        return _load_set(TeachingSet.load, path)
     for r in runs:
         teacher = r.config.get("teacher") or {}
         if r.learner not in TEACHING_LEARNERS or teacher.get("kind", "scripted") != "scripted":
@@ -138,6 +142,13 @@ def load_teaching(results: Path, runs: Sequence[RunRecord]) -> TeachingSet | Non
 
         return default_teaching(make_env(r.config["env"], **r.config.get("env_params", {})))
     return None
+
+
+def _load_set(load: Any, path: Path) -> Any:
+    try:
+        return load(path)
+    except (OSError, UnicodeDecodeError, ValueError, RecursionError) as exc:
+        raise ConfigError(f"results: {path} is damaged ({exc})") from None
 
 
 def run_time(result: dict[str, Any] | None) -> dict[str, float]:
@@ -188,6 +199,9 @@ def summary_rows(runs: Sequence[RunRecord], sweep: dict[str, Any] | None) -> lis
         if r.result is not None:
             t = run_time(r.result)
             row.update({f"{k}_s": v for k, v in t.items()})
+            b = r.result.get("budget") or {}
+            row.update({c: float(b[c.removeprefix("share_")]) for c in BUDGET_COLUMNS if
+                        c.removeprefix("share_") in b})
     return [rows[k] for k in sorted(rows, key=_row_order(rows))]
 
 
@@ -409,6 +423,24 @@ def _claims_html(claims: Sequence[Claim]) -> str:
     return head + "".join(rows) + "</table>" + "<h3>Tests</h3>" + detail
 
 
+def _budget_html(rows: Sequence[dict[str, Any]]) -> str:
+    """Mean share of movements per strategy, and of exact replays, per condition."""
+    by: dict[str, list[dict[str, Any]]] = {}
+    for r in rows:
+        if r.get("status") == "done" and "exact_replays" in r:
+            by.setdefault(r["condition"], []).append(r)
+    table = [
+        (cond, len(rs), *(f"{np.mean([r.get(c, 0.0) for r in rs]):.1%}" for c in BUDGET_COLUMNS))
+        for cond, rs in by.items()
+    ]
+    head = ["condition", "runs", *STRATEGY_NAMES.values(), "exact replays"]
+    note = (
+        "<p>Share of movements per strategy; exact replays: share of the inverse-model "
+        "movements (exploit, local) whose action repeats an earlier one bit for bit.</p>"
+    )
+    return note + _table(head, table)
+
+
 def _timing_html(runs: Sequence[RunRecord], sweep: dict[str, Any] | None) -> str:
     rows = []
     total = dict.fromkeys((*TIME_PARTS, "compute"), 0.0)
@@ -509,6 +541,7 @@ def render_html(
             f"<figcaption><b>{name}</b>: {_e(CAPTIONS.get(name, ''))}</figcaption></figure>"
         )
     parts.append("<h2>Where the time went</h2>" + _timing_html(runs, sweep))
+    parts.append("<h2>Where the budget went</h2>" + _budget_html(rows))
     bad = [r for r in rows if r.get("status") != "done"]
     if bad:
         parts.append("<h2>Runs not complete</h2>")
@@ -568,6 +601,12 @@ def build_report(
         raise ConfigError(f"results: {root} is not a directory")
     sweep = read_sweep_file(root)
     all_runs = load_runs(root, complete_only=False)
+    damaged = [r for r in all_runs if r.result is not None and r.problem is not None]
+    if damaged:
+        raise ConfigError(
+            f"run {damaged[0].path}: {damaged[0].problem}; rerun sgim reproduce with the same "
+            "options to repair it"
+        )
     if not all_runs and sweep is None:
         raise ConfigError(f"results: {root} holds no sgim runs (no runs/*/seed-*/config.json)")
     runs = [r for r in all_runs if r.complete]
