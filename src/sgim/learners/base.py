@@ -23,12 +23,20 @@ from sgim.types import Strategy as Strategy  # re-exported: the learners' vocabu
 
 @dataclass(frozen=True)
 class Demonstration:
-    """A teacher's example ``(a_demo, y_demo)`` (paper §4.3)."""
+    """A teacher's example ``(a_demo, y_demo)`` (paper §4.3).
 
-    action: FloatArray
+    ``action`` is None for a teacher that shows only the outcome (``outcome_only``: "a different
+    body"), so that only emulation is possible.
+    """
+
+    action: FloatArray | None
     outcome: FloatArray
     #: index in the teaching set it came from, -1 if none
     source: int = -1
+    #: index of the teacher among the learner's teachers (``sgim-acts``), -1 if there is one
+    teacher: int = -1
+    #: the goal the learner asked about (``sgim-acts``), None when the teacher chose
+    request: FloatArray | None = None
 
 
 @dataclass(frozen=True)
