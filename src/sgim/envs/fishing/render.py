@@ -79,6 +79,8 @@ class _Renderer:
         self.cam.azimuth = 75.0
         self.cam.elevation = -20.0
         self.rod_geoms = {int(model.geom(f"rod{i}").id) for i in range(ROD_SEGMENTS)}
+        #: set by ``fit``; until then each frame with markers frames them (and the robot)
+        self.fixed = False
         self.rect = mujoco.MjrRect(0, 0, width, height)
         self.pixels = np.empty((height, width, 3), dtype=np.uint8)
 
@@ -88,6 +90,10 @@ class _Renderer:
         The camera looks at the centre of their bounding box from ``distance = 0.95 r /
         sin(fovy / 2)``, ``r`` the box's half-diagonal (the sphere around the box fills the view).
         """
+        self.fixed = True
+        self._aim(points)
+
+    def _aim(self, points: Any) -> None:
         pts = np.asarray(points, dtype=float).reshape(-1, 3)
         pts = pts[np.all(np.isfinite(pts), axis=1)]
         if not len(pts):
@@ -104,9 +110,12 @@ class _Renderer:
         markers: NDArray[np.float64] | None = None,
         landing: NDArray[np.float64] | None = None,
     ) -> NDArray[np.uint8]:
-        """One RGB frame of ``data``: the rod drawn 2.5x thicker (light, to stand out against the
-        water), ``markers`` (the hook's path, small orange dots) and ``landing`` (a red disc on
-        the water with a red ball)."""
+        """One RGB frame of ``data``: the rod drawn 2.5x thicker (orange, to stand out against
+        the water), ``markers`` (the hook's path, small orange dots) and ``landing`` (a red disc
+        on the water with a red ball). Before any ``fit``, the camera frames ``markers``, the rod
+        tip and the robot's base for this frame."""
+        if not self.fixed and markers is not None and len(markers):
+            self._aim(np.vstack([markers, [data.site("tip").xpos, [0.0, 0.0, 0.0]]]))
         mujoco.mjv_updateScene(
             self.model, data, self.opt, None, self.cam, mujoco.mjtCatBit.mjCAT_ALL, self.scene
         )
