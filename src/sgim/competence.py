@@ -1,11 +1,11 @@
-"""Similarity and competence of a reaching attempt (paper §2.3, §5.2; SPEC §1).
+"""Similarity and competence of a reaching attempt (paper §2.3, §5.2; algorithms §1).
 
 For a goal ``y_g``, the reached outcome ``y_f`` and the rest outcome ``y_org``:
 
     Sim(y_g, y_f, y_org) = -min(1, D(y_g, y_f) / D(y_g, y_org))            in [-1, 0]
     γ(y_g) = Sim  if Sim <= eps_sim  else 0                               (eps_sim < 0: tolerance)
 
-``D`` is the Euclidean distance. Guard (SPEC §1): when the goal is the rest outcome,
+``D`` is the Euclidean distance. Guard (algorithms §1): when the goal is the rest outcome,
 ``D(y_g, y_org) = 0`` and the ratio is undefined; we set ``Sim = 0`` if ``y_f == y_g`` exactly
 (the goal was reached) and ``Sim = -1`` otherwise, which is the limit of the formula as
 ``D(y_g, y_org) -> 0`` with ``D(y_g, y_f) > 0`` fixed.
@@ -33,7 +33,7 @@ def _as_points(name: str, value: ArrayLike) -> FloatArray:
 
 
 def similarity(goals: ArrayLike, outcomes: ArrayLike, rest: ArrayLike) -> FloatArray:
-    """``Sim = -min(1, D(y_g, y_f) / D(y_g, y_org))`` (paper §5.2, SPEC §1).
+    """``Sim = -min(1, D(y_g, y_f) / D(y_g, y_org))`` (paper §5.2, algorithms §1).
 
     ``goals`` and ``outcomes`` have the same shape, ``(n_y,)`` or ``(B, n_y)``; ``rest`` is
     ``(n_y,)`` or the shape of ``goals``. Returns a float array of shape ``()`` or ``(B,)``.
@@ -62,7 +62,8 @@ def similarity(goals: ArrayLike, outcomes: ArrayLike, rest: ArrayLike) -> FloatA
 def competence(
     goals: ArrayLike, outcomes: ArrayLike, rest: ArrayLike, *, eps_sim: float = -0.05
 ) -> FloatArray:
-    """``γ = Sim if Sim <= eps_sim else 0`` (paper §2.4, SPEC §1); shapes as in ``similarity``.
+    """``γ = Sim if Sim <= eps_sim else 0`` (paper §2.4, algorithms §1); shapes as
+    in ``similarity``.
 
     ``eps_sim`` is the tolerance: an attempt with ``Sim > eps_sim`` counts as reached (``γ = 0``).
     The paper requires ``eps_sim < 0``; ``[-1, 0]`` is accepted (``0``: no tolerance).

@@ -1,7 +1,7 @@
 """SAGG-RIAC goal interest: a region tree over the task space and goal self-generation.
 
 Paper §2.4 (interest formula) and SAGG-RIAC (Baranes & Oudeyer, RAS 2013: split rule and the
-three goal-selection modes); SPEC §3. Formulas, choices and costs: ``docs/interest_model.md``.
+three goal-selection modes); algorithms §3. Formulas, choices and costs: ``docs/interest_model.md``.
 
 * A binary tree of axis-aligned boxes partitions the task space ``Y`` (the root). Each leaf keeps,
   in time order, the goals attempted inside it and their competences ``γ``.
@@ -68,7 +68,7 @@ def _is_int(x: object) -> bool:
 
 @dataclass(frozen=True, kw_only=True)
 class InterestParams:
-    """Hyperparameters of the interest model (SPEC §3 defaults)."""
+    """Hyperparameters of the interest model (algorithms §3 defaults)."""
 
     #: a leaf holding more than ``g_max`` goals is split
     g_max: int = 100
@@ -298,7 +298,7 @@ class _Leaf:
 
 
 class InterestModel:
-    """The SAGG-RIAC region tree and goal self-generation over ``task_space`` (SPEC §3)."""
+    """The SAGG-RIAC region tree and goal self-generation over ``task_space`` (algorithms §3)."""
 
     def __init__(self, task_space: Box, params: InterestParams = InterestParams()) -> None:
         if not isinstance(task_space, Box):
@@ -360,7 +360,7 @@ class InterestModel:
 
     # ----------------------------------------------------------------------------- sampling
     def sample(self, rng: np.random.Generator) -> tuple[FloatArray, GoalMode]:
-        """One goal ``(n_y,)`` inside the task space and the mode that chose it (SPEC §3)."""
+        """One goal ``(n_y,)`` inside the task space and the mode that chose it (algorithms §3)."""
         c1, c2 = self._params._thresholds
         u = rng.random()
         if c1 <= u < c2:
@@ -395,7 +395,7 @@ class InterestModel:
 
     # ----------------------------------------------------------------------------- updating
     def update(self, goal: ArrayLike, competence: float) -> None:
-        """Record an attempt at ``goal`` with competence ``γ`` (SPEC §3).
+        """Record an attempt at ``goal`` with competence ``γ`` (algorithms §3).
 
         A goal outside the task space is clipped into it (e.g. a demonstrated outcome slightly
         outside ``Y``), so that every goal lies in exactly one leaf's closed box.

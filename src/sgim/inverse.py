@@ -5,8 +5,8 @@ Three kinds (``InverseModel.kind``; ``docs/inverse_model.md`` has the measured c
 - ``"local-linear"`` (default): a local forward Jacobian fitted on an action neighbourhood and
   inverted by damped least squares (below);
 - ``"reliability"``: the paper's reliability-weighted interpolation (paper §5.2 "Exploitation
-  Regime"; SPEC §2), by default over *distinct* actions (``distinct=True``: copies of one action
-  are one point, so replays do not pass for a neighbourhood); ``distinct=False`` is the paper
+  Regime"; algorithms §2), by default over *distinct* actions (``distinct=True``: copies of one
+  action are one point, so replays do not pass for a neighbourhood); ``distinct=False`` is the paper
   read literally;
 - ``"nearest"``: the action of the outcome nearest to the goal.
 
@@ -69,7 +69,7 @@ __all__ = ["INVERSE_KINDS", "InverseKind", "InverseModel", "InverseResult", "gau
 
 
 def gaussian_coefficients(sq_dist: ArrayLike, sigma: ArrayLike) -> FloatArray:
-    """Normalised Gaussian weights over the last axis (SPEC §2 step 4).
+    """Normalised Gaussian weights over the last axis (algorithms §2 step 4).
 
     ``coef_k = exp(-(d_k^2 - min_j d_j^2) / (2 sigma^2)) / sum_j (...)``: the paper's
     ``exp(-d_k^2 / (2 sigma^2))`` normalised to sum 1, computed after subtracting the largest
@@ -138,9 +138,9 @@ class InverseModel:
     * local-linear: ``k_local`` (10) action neighbours fitted; ``ridge`` (1e-3) and ``damping``
       (1e-3) the relative regularisations of the fit and of the step; ``step_limit`` (1.0) the
       longest step in neighbourhood radii;
-    * reliability (SPEC §2): ``l_max`` (10) outcome neighbours of the goal considered; ``k_max``
-      (5) action neighbours forming each candidate's neighbourhood ``K_l``; ``alpha`` (0.5,
-      paper) the weight of the neighbourhood's outcome variance; ``sigma`` (``None``) a fixed
+    * reliability (algorithms §2): ``l_max`` (10) outcome neighbours of the goal considered;
+      ``k_max`` (5) action neighbours forming each candidate's neighbourhood ``K_l``;
+      ``alpha`` (0.5, paper) the weight of the neighbourhood's outcome variance; ``sigma`` (``None``) a fixed
       Gaussian width in outcome units, ``None`` = adaptive
       ``min(sigma_scale * sqrt(var_best), sigma_cap * min_k D(y_k, y_g))``; ``sigma_scale``
       (1.0); ``sigma_cap`` (2.0, ``None``: no cap); ``distinct`` (True): neighbourhoods of

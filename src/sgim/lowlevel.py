@@ -1,4 +1,4 @@
-"""The low level of SAGG-RIAC: one movement aimed at one goal (paper §5.2; SPEC §2).
+"""The low level of SAGG-RIAC: one movement aimed at one goal (paper §5.2; algorithms §2).
 
 Two strategies, chosen by ``learner_params.low_level`` (``docs/low_level.md`` has the formulas,
 their reasons and the measurements that chose the default):

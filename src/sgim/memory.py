@@ -1,8 +1,8 @@
 """The learner's memory ``D``: a growing ``(a, y)`` dataset with exact, incremental NN search.
 
-SPEC §2 needs, per movement, the nearest outcomes of a goal (``n_y = 2``: a kd-tree problem) and,
-for each of the ``l_max`` candidates, its ``k_max`` nearest neighbours among **actions** (24-D or
-50-D, where a kd-tree is slower than a scan). The paper used an approximate search (FLANN); this
+Algorithms §2 needs, per movement, the nearest outcomes of a goal (``n_y = 2``: a kd-tree problem)
+and, for each of the ``l_max`` candidates, its ``k_max`` nearest neighbours among **actions**
+(24-D or 50-D, where a kd-tree is slower than a scan). The paper used an approximate search (FLANN); this
 module is exact. ``docs/inverse_model.md`` has the design and the measured costs.
 
 * **Outcomes**: a ``cKDTree`` over ``[0, b)`` and a scanned buffer ``[b, n)``; the tree is
@@ -113,7 +113,7 @@ def _sq_in_order(
 
 def outcome_variance(ys: ArrayLike) -> FloatArray:
     """Population variance of ``(..., k, n_y)`` outcome sets, summed over outcome dimensions:
-    ``var = sum_d mean_k (y_kd - mean_k y_kd)^2`` (SPEC §2 step 2).
+    ``var = sum_d mean_k (y_kd - mean_k y_kd)^2`` (algorithms §2 step 2).
 
     Sums over ``k`` run in order and the sum over dimensions along the last axis, so one set's
     value does not depend on the batch it is computed in.
@@ -293,10 +293,10 @@ def _positive_int(name: str, value: object) -> int:
 
 class Memory:
     """Growing ``(a, y)`` dataset with incremental exact nearest-neighbour search in outcome and
-    action space (SPEC §2).
+    action space (algorithms §2).
 
-    ``neighbourhood_k`` (keyword, default 5 = SPEC's ``k_max``) is the size of the action-space
-    neighbourhood ``K_p`` kept up to date for every stored point, so that
+    ``neighbourhood_k`` (keyword, default 5: algorithms §2's ``k_max``) is the size of the
+    action-space neighbourhood ``K_p`` kept up to date for every stored point, so that
     :meth:`action_neighbourhoods` with that ``k`` is a look-up (each insert then scans all
     stored actions); ``None`` keeps none (inserts are then O(1) amortised and neighbourhoods are
     computed on demand). Answers are identical either way.
@@ -703,7 +703,7 @@ class Memory:
     def action_neighbourhoods(self, points: ArrayLike, k: int) -> tuple[IntArray, FloatArray]:
         """``K_p`` for stored points ``p``: the ``k' = min(k, len)`` stored actions nearest to
         ``a_p`` (``p`` itself included, ties by lower index), and ``var_p``, the population
-        variance of their outcomes summed over dimensions (SPEC §2 step 2).
+        variance of their outcomes summed over dimensions (algorithms §2 step 2).
 
         ``points`` of shape ``S`` gives indices ``S + (k',)`` and variances ``S``. A look-up when
         ``k == neighbourhood_k``, otherwise computed exactly on demand (one scan per point).

@@ -11,9 +11,9 @@ class Strategy(IntEnum):
     """How a movement's action was produced (recorded per movement in ``trace.npz``)."""
 
     RANDOM = 0  #: motor babbling, no goal
-    EXPLORE = 1  #: goal-directed exploration: a uniform random action (SPEC §2)
-    EXPLOIT = 2  #: goal-directed exploitation: the inverse model's action (SPEC §2, ``paper``)
-    IMITATE = 3  #: a small variation of a demonstrated action (SPEC §4)
+    EXPLORE = 1  #: goal-directed exploration: a uniform random action (algorithms §2)
+    EXPLOIT = 2  #: goal-directed exploitation: the inverse model's action (``paper``)
+    IMITATE = 3  #: a small variation of a demonstrated action (algorithms §4)
     LOCAL = 4  #: goal-directed local exploration: the inverse model's action perturbed (``local``)
     EMULATE = 5  #: the learner's own low level aimed at a demonstrated outcome (``sgim-acts``)
 

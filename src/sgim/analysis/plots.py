@@ -1,4 +1,4 @@
-"""Figures F1-F4 of the paper (SPEC §8), each a function of saved data.
+"""Figures F1-F4 of the paper (algorithms §8), each a function of saved data.
 
 Every function takes arrays (never run directories), draws on the ``ax``/``fig`` it is given or
 on a new ``matplotlib.figure.Figure`` (no pyplot: no global state, no GUI backend), and returns

@@ -1,4 +1,4 @@
-"""A self-contained report of a sweep, rebuilt from its saved runs only (SPEC §8).
+"""A self-contained report of a sweep, rebuilt from its saved runs only (algorithms §8).
 
 ``build_report(results)`` reads ``results/runs/*/seed-*/`` (``sgim.sweep.load_runs``), the sweep's
 ``sweep.json`` (failures, sessions) and the ``benchmark.json``/``teaching.json`` the sweep saved,
@@ -596,7 +596,7 @@ def render_html(
         f"<p>sgim {_e(__version__)}, built {_e(datetime.now(UTC).isoformat(timespec='seconds'))}"
         f" from {len([r for r in runs if r.complete])} complete runs; benchmark: "
         f"{len(benchmark.goals)} goals ({_e(benchmark.provenance)}).</p>",
-        "<h2>Claims (SPEC §8)</h2>",
+        "<h2>Claims (algorithms §8)</h2>",
         _claims_html(claims),
         "<details><summary>How the claims are measured (sgim.analysis.stats)</summary><pre>"
         + _e(stats.__doc__ or "")

@@ -1,4 +1,4 @@
-"""Statistics for the paper's claims C1-C6 (SPEC §8) and C7-C8 (the active learner, beyond the
+"""Statistics for the paper's claims C1-C6 (algorithms §8) and C7-C8 (the active learner, beyond the
 paper), computed from a sweep's saved runs.
 
 Every comparison between two conditions is a one-sided Welch t-test (the statistic and
@@ -10,7 +10,7 @@ all of its tests reject at ``alpha`` (default 0.05) in the direction the paper s
 stated thresholds are met; it is *not tested* when a condition it needs has fewer than 2
 complete runs.
 
-Measures (``n_occ`` occupied benchmark cells, the estimate of the reachable space, SPEC §5):
+Measures (``n_occ`` occupied benchmark cells, the estimate of the reachable space, algorithms §5):
 
 - concentration (C1): the share of a run's outcomes within the disc of radius ``r`` around the
   peak of the pooled random outcomes, ``r`` chosen so the disc covers ``area_fraction`` (0.1) of
@@ -19,7 +19,7 @@ Measures (``n_occ`` occupied benchmark cells, the estimate of the reachable spac
   share ``u`` = fraction of occupied cell centres inside the disc; C1 holds when the mean share is
   significantly above ``c1_min_ratio * u`` (default twice uniform; one-sample t-test).
 - uniformity (C2): normalised entropy ``H = -Σ p_c log p_c / log n_occ`` of a run's outcomes over
-  the occupied cells (1: uniform); coverage: the last evaluation's coverage (SPEC §6).
+  the occupied cells (1: uniform); coverage: the last evaluation's coverage (algorithms §6).
 - isolated region (C3): the candidate regions are the teaching set's demonstrated outcomes
   ``y_demo`` (the places a teacher can show; if the teaching set is not given, the demonstrations
   recorded in the teaching runs' traces); the isolated one is the candidate with the fewest
@@ -65,7 +65,7 @@ from sgim.sweep.runner import RunRecord, group_runs
 Alternative = Literal["greater", "less", "two-sided"]
 Verdict = Literal["held", "not held", "not tested"]
 
-#: claim id -> the paper's statement (SPEC §8)
+#: claim id -> the paper's statement (algorithms §8)
 CLAIMS: dict[str, str] = {
     "C1": "random actions concentrate around one natural outcome",
     "C2": "SAGG-RIAC explores more, and more uniformly, than random",

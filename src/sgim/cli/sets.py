@@ -1,4 +1,4 @@
-"""``sgim sets``: build the benchmark and teaching sets of an environment (SPEC §5).
+"""``sgim sets``: build the benchmark and teaching sets of an environment (algorithms §5).
 
 ``sgim sets build --env fishing --out DIR --seed S`` pools random and SAGG-RIAC runs into an
 apparent reachable space, draws the benchmark set (26 x 16 grid) and selects the teaching set
@@ -22,7 +22,7 @@ from sgim.config import ConfigError, load_toml, parse_assignments
 
 sets_app = typer.Typer(
     name="sets",
-    help="Benchmark and teaching sets over the apparent reachable space (SPEC §5).",
+    help="Benchmark and teaching sets over the apparent reachable space (algorithms §5).",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -32,7 +32,7 @@ _console = Console(stderr=True)
 
 @sets_app.callback()
 def _sets() -> None:
-    """Benchmark and teaching sets over the apparent reachable space (SPEC §5)."""
+    """Benchmark and teaching sets over the apparent reachable space (algorithms §5)."""
 
 
 def _grid(text: str, field: str) -> tuple[int, ...]:

@@ -1,6 +1,6 @@
 """The ``Environment`` protocol: batches of actions in, batches of outcomes and flags out.
 
-An environment knows nothing of learning (DESIGN.md). Every movement starts from the same rest
+An environment knows nothing of learning. Every movement starts from the same rest
 posture (paper §5.1), so an environment is a noisy map ``a -> y`` from the motor space ``A`` to
 the outcome space.
 """
@@ -68,7 +68,7 @@ class Environment(Protocol):
 
     @property
     def rest_outcome(self) -> FloatArray:
-        """``y_org``: the outcome of the rest posture (SPEC §1)."""
+        """``y_org``: the outcome of the rest posture (algorithms §1)."""
         ...
 
     def execute(self, actions: ArrayLike, rng: np.random.Generator) -> Outcomes:

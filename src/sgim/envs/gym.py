@@ -1,11 +1,11 @@
-"""Gymnasium adapter: any sgim environment as a one-step goal-conditioned episode (DESIGN.md).
+"""Gymnasium adapter: any sgim environment as a one-step goal-conditioned episode.
 
 An episode: ``reset`` draws a goal ``y_g`` uniformly in the goal box (default: the environment's
 ``outcome_space``) and returns it as the observation; ``step(a)`` executes the one movement ``a``
 and ends the episode (``terminated=True``). The reward is ``-D(y_g, y)`` (``reward="distance"``)
 or the paper's ``Sim(y_g, y, y_org) = -min(1, D(y_g, y) / D(y_g, y_org))`` (``reward="sim"``,
-SPEC §1; 0 when ``y_g = y_org`` is reached exactly, else -1 at ``y_g = y_org``). ``info`` holds
-the ``outcome``, its ``status`` (``sgim.envs.Status`` as int) and ``status_name``.
+algorithms §1; 0 when ``y_g = y_org`` is reached exactly, else -1 at ``y_g = y_org``).
+``info`` holds the ``outcome``, its ``status`` (``sgim.envs.Status`` as int) and ``status_name``.
 Control noise is drawn from the episode's ``np_random`` (seeded by ``reset(seed=...)``).
 
 Registered ids (on import of this module, or with ``register_envs()``):

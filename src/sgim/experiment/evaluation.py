@@ -1,4 +1,4 @@
-"""Benchmark evaluation (SPEC §6, paper §5.4).
+"""Benchmark evaluation (algorithms §6, paper §5.4).
 
 For each benchmark goal the learner's inverse model proposes an action with exploitation only
 (no exploration); the action is executed and the error is ``D(y_g, y_f)`` in normalised outcome

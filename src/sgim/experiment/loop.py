@@ -1,4 +1,4 @@
-"""One run: a learner, an environment, the benchmark, on disk (SPEC §6, §8).
+"""One run: a learner, an environment, the benchmark, on disk (algorithms §6, §8).
 
 The run directory holds
 
@@ -73,7 +73,7 @@ RUN_LOCK_FILE = ".run.lock"
 #: stay far from float overflow (1e308), so nearest-neighbour search and errors stay finite
 MAX_COORDINATE = 1e100
 
-#: default side multipliers of the task space around the outcome box (SPEC §8)
+#: default side multipliers of the task space around the outcome box (algorithms §8)
 TASK_SPACE_SCALES = {"small": 1.0, "large": 20.0}
 
 
@@ -90,7 +90,7 @@ class RunConfig:
     movements: int = 5000
     eval_every: int = 250
     seed: int = 0
-    #: ``small``: the environment's outcome box; ``large``: each side x20 (SPEC §8)
+    #: ``small``: the environment's outcome box; ``large``: each side x20 (algorithms §8)
     task_space: Literal["small", "large"] = "small"
     #: side multiplier overriding the one implied by ``task_space``
     task_space_scale: float | None = None

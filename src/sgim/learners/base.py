@@ -1,4 +1,4 @@
-"""The learner protocol: ``ask`` for movements, ``tell`` their outcomes (DESIGN.md).
+"""The learner protocol: ``ask`` for movements, ``tell`` their outcomes.
 
 A learner never calls the environment. ``ask(n_max)`` proposes ``1 <= B <= n_max`` movements that
 may be executed together (B > 1 only when they do not depend on each other's outcomes, e.g.
@@ -98,7 +98,7 @@ LearnerFactory = Callable[[LearnerContext, dict[str, Any]], Learner]
 def attempt_competences(
     goals: FloatArray, outcomes: FloatArray, rest: FloatArray, eps_sim: float
 ) -> FloatArray:
-    """``γ(y_g)`` of each movement (SPEC §1); NaN for movements without a goal."""
+    """``γ(y_g)`` of each movement (algorithms §1); NaN for movements without a goal."""
     gamma = np.full(len(goals), np.nan)
     has_goal = ~np.isnan(goals[:, 0])
     if np.any(has_goal):

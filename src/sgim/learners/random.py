@@ -1,4 +1,7 @@
-"""Random motor babbling: every movement a uniform random action in ``A`` (SPEC §4, baseline)."""
+"""Random motor babbling: every movement a uniform random action in ``A`` (algorithms §4).
+
+The baseline of the paper (§5.5).
+"""
 
 from __future__ import annotations
 
@@ -24,7 +27,7 @@ from sgim.spaces import Box, FloatArray
 
 @dataclass(frozen=True)
 class RandomParams:
-    #: the inverse model used to evaluate what babbling has learnt (SPEC §2)
+    #: the inverse model used to evaluate what babbling has learnt (algorithms §2)
     inverse: InverseModel = InverseModel()
 
 

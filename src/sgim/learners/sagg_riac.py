@@ -1,4 +1,4 @@
-"""SAGG-RIAC: self-generated goals where competence progresses (paper §2; SPEC §1-3).
+"""SAGG-RIAC: self-generated goals where competence progresses (paper §2; algorithms §1-3).
 
 Each movement: the interest model proposes a goal ``y_g``; the low level (``sgim.lowlevel``:
 ``"local"`` goal-directed local exploration by default, or ``"paper"``, the paper's §5.2 read
@@ -38,13 +38,13 @@ from sgim.spaces import Box, FloatArray
 class SaggRiacParams:
     interest: InterestParams = InterestParams()
     inverse: InverseModel = InverseModel()
-    #: tolerance of competence: a goal counts as reached when Sim > eps_sim (SPEC §1)
+    #: tolerance of competence: a goal counts as reached when Sim > eps_sim (algorithms §1)
     eps_sim: float = -0.05
     #: the low level: ``"local"`` (default) or ``"paper"`` (``sgim.lowlevel``)
     low_level: LowLevelKind = "local"
     #: parameters of the ``local`` low level
     local: LocalParams = LocalParams()
-    #: ``paper`` low level: factor on the exploration probability (SPEC §2 default 1)
+    #: ``paper`` low level: factor on the exploration probability (algorithms §2 default 1)
     explore_scale: float = 1.0
 
     def __post_init__(self) -> None:
@@ -87,7 +87,7 @@ class SaggRiac:
         )
 
     def reach(self, goal: FloatArray) -> tuple[FloatArray, Strategy]:
-        """The low level (``sgim.lowlevel``, SPEC §2): one action aimed at ``goal``."""
+        """The low level (``sgim.lowlevel``, algorithms §2): one action aimed at ``goal``."""
         p = self.params
         return reach(
             p.low_level,

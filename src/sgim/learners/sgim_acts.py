@@ -18,7 +18,7 @@ A mimicked demonstration enters memory as the learner's own (``remember_demonstr
 SGIM-D's emulation does); an emulated one does not (it may carry no action).
 
 **Progress of an episode** ``e`` (goal ``g_e``): with ``γ_M(g) = γ(g, y_c)``, ``y_c`` the
-outcome in memory nearest to ``g`` (``γ = -1`` with an empty memory; SPEC §1),
+outcome in memory nearest to ``g`` (``γ = -1`` with an empty memory; algorithms §1),
 
     Δ_e = γ_{M after e}(g_e) - γ_{M before e}(g_e)  >= 0,
     c_e = n_e * movement_cost + (teacher cost if a demonstration was given),

@@ -1,4 +1,4 @@
-"""SGIM-D and the demonstrations-only baseline (paper §4, §5.1, §5.5; SPEC §4).
+"""SGIM-D and the demonstrations-only baseline (paper §4, §5.1, §5.5; algorithms §4).
 
 **SGIM-D** is SAGG-RIAC (``sgim.learners.sagg_riac``, used by composition) interrupted by a
 teacher (``sgim.teaching``). A demonstration is due when the number of movements done
@@ -82,11 +82,11 @@ def _check_imitation(imitations: int, epsilon: float) -> None:
 
 @dataclass(frozen=True)
 class SgimDParams(SaggRiacParams):
-    """SAGG-RIAC's parameters plus the imitation module's (SPEC §4)."""
+    """SAGG-RIAC's parameters plus the imitation module's (algorithms §4)."""
 
-    #: imitation movements after each demonstration (SPEC §4 default 10)
+    #: imitation movements after each demonstration (algorithms §4 default 10)
     imitations: int = 10
-    #: half-width of the uniform action noise of an imitation, per dimension (SPEC §4: 0.05)
+    #: half-width of the uniform action noise of an imitation, per dimension (algorithms §4: 0.05)
     epsilon: float = 0.05
     #: competence recorded for the emulated goal ``y_demo`` (module docstring)
     emulation_competence: EmulationCompetence = "prior"
@@ -100,9 +100,9 @@ class SgimDParams(SaggRiacParams):
 class DemosOnlyParams:
     """Parameters of the demonstrations-only baseline."""
 
-    #: the inverse model used to evaluate what it has learnt (SPEC §2)
+    #: the inverse model used to evaluate what it has learnt (algorithms §2)
     inverse: InverseModel = InverseModel()
-    #: tolerance of the recorded competences (SPEC §1)
+    #: tolerance of the recorded competences (algorithms §1)
     eps_sim: float = -0.05
     imitations: int = 10
     epsilon: float = 0.05
@@ -116,7 +116,7 @@ class DemosOnlyParams:
 def imitation_variations(
     actions: FloatArray, epsilon: float, motor_space: Box, rng: np.random.Generator
 ) -> FloatArray:
-    """``clip_A(a + u)``, ``u ~ U(-epsilon, epsilon)`` per dimension (SPEC §4)."""
+    """``clip_A(a + u)``, ``u ~ U(-epsilon, epsilon)`` per dimension (algorithms §4)."""
     u = rng.uniform(-epsilon, epsilon, size=actions.shape)
     return motor_space.clip(actions + u)
 
@@ -296,7 +296,7 @@ class SgimD:
         return self.sagg.rng
 
     def emulate(self, demo: Demonstration) -> None:
-        """Emulation (SPEC §4): the demonstration enters memory and the interest model."""
+        """Emulation (algorithms §4): the demonstration enters memory and the interest model."""
         y = demo.outcome
         rest = self.sagg.rest_outcome
         if self.params.emulation_competence == "reached":

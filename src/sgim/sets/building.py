@@ -1,4 +1,4 @@
-"""Building the sets from pooled runs (SPEC §5, paper §5.4): ``sgim sets build``.
+"""Building the sets from pooled runs (algorithms §5, paper §5.4): ``sgim sets build``.
 
 The apparent reachable space is a cloud of outcomes actually reached (paper: ~70 000 points from
 several random and SAGG-RIAC runs; ``pool_reachable``, on a process pool). ``build_sets`` pools,
@@ -106,7 +106,7 @@ def run_learner_outcomes(
 ) -> tuple[FloatArray, FloatArray, NDArray[np.bool_]]:
     """Actions, outcomes and OK flags of one ``learner`` run of ``movements`` on ``env``.
 
-    The task space is the environment's outcome box (SPEC §8 "small"); the learner's and the
+    The task space is the environment's outcome box (algorithms §8 "small"); the learner's and the
     environment's generators are spawned from ``seed``.
     """
 
@@ -163,7 +163,7 @@ def pool_reachable(
     workers: int = 1,
     log: Callable[[str], None] | None = None,
 ) -> tuple[ReachablePool, dict[str, float]]:
-    """The apparent reachable space (SPEC §5): outcomes (status OK) of pooled runs.
+    """The apparent reachable space (algorithms §5): outcomes (status OK) of pooled runs.
 
     ``random_runs`` random-babbling and ``sagg_runs`` SAGG-RIAC runs of ``movements`` each, plus
     ``oracle_points`` outcomes of ``env.sample_reachable`` actions (only for purpose-built
@@ -260,7 +260,7 @@ def build_sets(
     command: str = "",
     log: Callable[[str], None] | None = None,
 ) -> BuiltSets:
-    """SPEC §5 end to end: pool, benchmark set, teaching set, provenance (deterministic in seed).
+    """Algorithms §5 end to end: pool, benchmark set, teaching set, provenance (deterministic).
 
     ``SeedSequence(seed).spawn(3)`` seeds the pool, the benchmark draw and the teaching-set
     executions. Both grids span the bounding box of the pooled outcomes.

@@ -1,4 +1,4 @@
-"""The set types and the shipped defaults (SPEC §5, paper §5.4).
+"""The set types and the shipped defaults (algorithms §5, paper §5.4).
 
 The benchmark set is a ``26 x 16`` grid over the bounding box of the apparent reachable space with
 one point drawn uniformly inside each occupied cell (paper: 129 points; ``build_benchmark``). The
@@ -108,7 +108,7 @@ class BenchmarkSet:
         return self.grid.index(self.goals)
 
     def coverage(self, outcomes: ArrayLike) -> float:
-        """Fraction of occupied benchmark cells holding at least one of ``outcomes`` (SPEC §6)."""
+        """Share of occupied benchmark cells holding one of ``outcomes`` or more (algorithms §6)."""
         occupied = np.unique(self.cells)
         if len(occupied) == 0:
             return 0.0
@@ -152,7 +152,7 @@ def build_benchmark(
     shape: tuple[int, ...] = BENCHMARK_GRID,
     provenance: str = "",
 ) -> BenchmarkSet:
-    """SPEC §5: grid over the bounding box of ``points``; a uniform point in each occupied cell."""
+    """Algorithms §5: a grid over the bounding box of ``points``, one uniform point per cell."""
     p = np.asarray(points, dtype=float)
     p = p[np.all(np.isfinite(p), axis=1)]
     if len(p) < 2:
@@ -165,7 +165,7 @@ def build_benchmark(
 
 #: paper §5.4: a coarser grid for the teaching set (each teaching cell is 2 x 2 benchmark cells)
 TEACHING_GRID = (13, 8)
-#: SPEC §5: executions of each candidate demonstration
+#: algorithms §5: executions of each candidate demonstration
 TEACHING_REPEATS = 10
 #: most candidate actions tried per teaching cell (a random subset of those known)
 TEACHING_CANDIDATES = 20
@@ -182,12 +182,12 @@ PROVENANCE_FILE = "provenance.json"
 
 @dataclass(frozen=True, eq=False)
 class TeachingSet:
-    """One demonstration ``(a_demo, y_demo)`` per occupied teaching cell (SPEC §5, paper §5.4).
+    """One demonstration ``(a_demo, y_demo)`` per occupied teaching cell (algorithms §5).
 
     ``y_demo`` is the mean outcome of ``a_demo`` over ``repeats`` executions and ``variance`` the
     summed per-dimension variance of those outcomes. ``radius`` is the half-diagonal of a teaching
     cell: the learner has "reached" demonstration ``i`` when one of its outcomes lies within
-    ``radius`` of ``y_demo`` (SPEC §4).
+    ``radius`` of ``y_demo`` (algorithms §4).
     """
 
     actions: FloatArray
@@ -284,7 +284,7 @@ def build_teaching(
     provenance: str = "",
     chunk: int = 4096,
 ) -> TeachingSet:
-    """SPEC §5: per occupied cell of ``GridCells(box, shape)``, the most reproducible known action.
+    """Algorithms §5: per occupied cell of ``GridCells(box, shape)``, the most reproducible action.
 
     Candidates of a cell: the known actions whose outcome falls in it (a uniform random subset of
     at most ``max_candidates``). Each is executed ``repeats`` times; a candidate with any failed

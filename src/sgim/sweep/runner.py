@@ -1,4 +1,4 @@
-"""Many runs over conditions x seeds on any ``concurrent.futures.Executor`` (SPEC §8).
+"""Many runs over conditions x seeds on any ``concurrent.futures.Executor`` (algorithms §8).
 
 A *sweep* is a :class:`Preset` (the protocol: environment, learners, task spaces, seeds, budget)
 expanded into one :class:`RunSpec` per (condition, repetition), where a condition is a
@@ -7,7 +7,7 @@ directory ``<out>/runs/<condition>/seed-<k>/`` through :func:`sgim.experiment.ru
 ``resume=True``, so rerunning a sweep skips finished runs (``result.json`` present) and continues
 interrupted ones from their last checkpoint, byte-identically.
 
-Seeds (DESIGN.md: ``SeedSequence.spawn``, never ad-hoc integers): the run ``k`` of condition ``c``
+Seeds (``SeedSequence.spawn``, never ad-hoc integers): the run ``k`` of condition ``c``
 uses ``SeedSequence(root_seed, spawn_key=(crc32(c), k))``, which is the ``k``-th child of the
 condition's child ``SeedSequence(root_seed, spawn_key=(crc32(c),))`` — what ``.spawn`` yields
 for that spawn key. Keying by the condition's name instead of its position makes a run's seed
@@ -60,7 +60,7 @@ from sgim.teaching.teachers import (  # teaching learners' teacher.period is the
     TEACHING_LEARNERS,
 )
 
-#: the paper's four algorithms (SPEC §8) and the goal-random ablation, in figure order
+#: the paper's four algorithms (algorithms §8) and the goal-random ablation, in figure order
 ALL_LEARNERS: tuple[str, ...] = ("random", "goal-random", "sagg-riac", "sgim-d", "demos-only")
 #: learners that generate goals and so take SAGG-RIAC's low-level parameters
 GOAL_LEARNERS: frozenset[str] = frozenset({"goal-random", "sagg-riac", "sgim-d", "sgim-acts"})
@@ -98,7 +98,7 @@ def run_seed(root_seed: int, condition: str, k: int) -> int:
 
 @dataclass(frozen=True)
 class Preset:
-    """The protocol of a sweep (SPEC §8), as data; load/override it with :meth:`from_dict`.
+    """The protocol of a sweep (algorithms §8), as data; load/override it with :meth:`from_dict`.
 
     ``learner_params`` maps a learner name to its hyperparameters; ``teacher`` (see
     ``sgim.teaching.teachers.TeacherParams``) goes to the learners that take demonstrations, with
@@ -117,7 +117,7 @@ class Preset:
     #: movements between demonstrations for teaching learners (paper: 150)
     demo_every: int = 150
     root_seed: int = 2011
-    #: side multiplier of the large task space (SPEC §8 default 20)
+    #: side multiplier of the large task space (algorithms §8 default 20)
     large_scale: float = 20.0
     learner_params: dict[str, Any] = field(default_factory=dict)
     teacher: dict[str, Any] = field(default_factory=dict)
@@ -245,7 +245,7 @@ class Preset:
         )
 
 
-#: ``paper``: the paper's protocol (SPEC §8). ``quick``: the same conditions, 4 seeds and 1250
+#: ``paper``: the paper's protocol (algorithms §8). ``quick``: the same conditions, 4 seeds and 1250
 #: movements, evaluated every 250 movements with a demonstration every 150 (9 of them), sized
 #: to finish in under 10 minutes on 2 cores (docs/reproduce.md gives the measured time).
 def as_written(preset: Preset) -> Preset:

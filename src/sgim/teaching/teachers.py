@@ -1,4 +1,4 @@
-"""Teachers: who gives demonstrations to the learners that take them (SPEC §4-5, paper §4).
+"""Teachers: who gives demonstrations to the learners that take them (algorithms §4-5, paper §4).
 
 A teacher interrupts the learner every ``period`` movements, starting at movement ``first``
 (the schedule is the teacher's; the learner asks ``demonstrate(memory)`` when one is due) and
@@ -8,8 +8,8 @@ gives one ``Demonstration(a_demo, y_demo)``. How it picks one (``choice``):
   the unreached goals"): demonstration ``i`` is *reached* when some outcome in the learner's
   memory lies within ``radius_i`` of ``y_demo_i`` (default: the half-diagonal of its teaching
   cell); the teacher draws uniformly among the unreached ones, or among all when every one is
-  reached. Memory includes earlier demonstrations (registered as the learner's own, SPEC §4), so
-  each demonstration is given once before any is repeated.
+  reached. Memory includes earlier demonstrations (registered as the learner's own, algorithms
+  §4), so each demonstration is given once before any is repeated.
 - ``"random"``: uniformly among all.
 - ``"cycle"``: in order, starting again after the last (``repeat=False``: then no more).
 
@@ -256,7 +256,7 @@ class _Chooser:
 
 
 class ScriptedTeacher(_Chooser):
-    """The paper's omniscient teacher over a teaching set (SPEC §4, §5; module docstring)."""
+    """The paper's omniscient teacher over a teaching set (algorithms §4, §5; module docstring)."""
 
     def __init__(
         self,

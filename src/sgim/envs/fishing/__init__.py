@@ -1,4 +1,4 @@
-"""The MuJoCo fishing-rod experiment (paper §5, SPEC §7): ``FishingRod`` and its parts.
+"""The MuJoCo fishing-rod experiment (paper §5, algorithms §7): ``FishingRod`` and its parts.
 
 ``model`` builds the MJCF scene, ``controller`` maps 24 action parameters to Bezier joint
 trajectories, ``env`` executes batches of casts, ``render`` draws a cast (optional, needs an

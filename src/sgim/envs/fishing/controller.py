@@ -1,4 +1,4 @@
-"""Bezier joint trajectories from 24 action parameters (paper §5.1, SPEC §7).
+"""Bezier joint trajectories from 24 action parameters (paper §5.1, algorithms §7).
 
 Action layout: ``a[4 j : 4 j + 4] = (initial, middle, final, duration)`` of joint ``j``, each in
 ``[-1, 1]`` and mapped affinely onto its range (``INITIAL``, ``MIDDLE``, ``FINAL``, ``DURATION``).

@@ -1,4 +1,4 @@
-"""The MJCF model of the fishing experiment (paper §5.1, SPEC §7), built as an XML string.
+"""The MJCF model of the fishing experiment (paper §5.1, algorithms §7), built as an XML string.
 
 A 6-DOF arm stands on a pier (base ``BASE_HEIGHT`` above a water plane at ``z = 0``) and holds a
 flexible rod: a chain of ``ROD_SEGMENTS`` capsules joined by pairs of hinges (bending both ways)
