@@ -140,8 +140,8 @@ class InverseModel:
       longest step in neighbourhood radii;
     * reliability (algorithms §2): ``l_max`` (10) outcome neighbours of the goal considered;
       ``k_max`` (5) action neighbours forming each candidate's neighbourhood ``K_l``;
-      ``alpha`` (0.5, paper) the weight of the neighbourhood's outcome variance; ``sigma`` (``None``) a fixed
-      Gaussian width in outcome units, ``None`` = adaptive
+      ``alpha`` (0.5, paper) the weight of the neighbourhood's outcome variance; ``sigma``
+      (``None``) a fixed Gaussian width in outcome units, ``None`` = adaptive
       ``min(sigma_scale * sqrt(var_best), sigma_cap * min_k D(y_k, y_g))``; ``sigma_scale``
       (1.0); ``sigma_cap`` (2.0, ``None``: no cap); ``distinct`` (True): neighbourhoods of
       distinct actions (False: the paper read literally, where copies of one action count).

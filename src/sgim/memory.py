@@ -2,8 +2,8 @@
 
 Algorithms §2 needs, per movement, the nearest outcomes of a goal (``n_y = 2``: a kd-tree problem)
 and, for each of the ``l_max`` candidates, its ``k_max`` nearest neighbours among **actions**
-(24-D or 50-D, where a kd-tree is slower than a scan). The paper used an approximate search (FLANN); this
-module is exact. ``docs/inverse_model.md`` has the design and the measured costs.
+(24-D or 50-D, where a kd-tree is slower than a scan). The paper used an approximate search
+(FLANN); this module is exact. ``docs/inverse_model.md`` has the design and the measured costs.
 
 * **Outcomes**: a ``cKDTree`` over ``[0, b)`` and a scanned buffer ``[b, n)``; the tree is
   rebuilt when the buffer reaches ``max(2048, n/16)`` points (a pure function of ``len``), so
