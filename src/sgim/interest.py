@@ -38,8 +38,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sgim.spaces import Box, FloatArray
-
-IntArray = NDArray[np.int64]
+from sgim.types import IntArray
 
 __all__ = ["GoalMode", "InterestModel", "InterestParams", "Region"]
 

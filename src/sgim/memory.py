@@ -41,8 +41,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.spatial import cKDTree
 
-FloatArray = NDArray[np.float64]
-IntArray = NDArray[np.int64]
+from sgim.types import FloatArray, IntArray
+
 Float32Array = NDArray[np.float32]
 
 __all__ = [

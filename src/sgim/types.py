@@ -1,10 +1,18 @@
-"""Small shared types with no sgim dependencies."""
+"""Small shared types with no sgim dependencies: array aliases and the strategy codes."""
 
 from __future__ import annotations
 
 from enum import IntEnum
 
-__all__ = ["STRATEGY_NAMES", "Strategy"]
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["STRATEGY_NAMES", "FloatArray", "IntArray", "Strategy"]
+
+#: float64 arrays (actions, outcomes, goals, competences)
+FloatArray = NDArray[np.float64]
+#: int64 arrays (memory indices, grid cells)
+IntArray = NDArray[np.int64]
 
 
 class Strategy(IntEnum):

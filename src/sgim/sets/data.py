@@ -18,13 +18,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numpy.typing import ArrayLike, NDArray
+from numpy.typing import ArrayLike
 
 from sgim.envs.base import Environment
 from sgim.io import atomic_write_json
 from sgim.spaces import Box, FloatArray
-
-IntArray = NDArray[np.int64]
+from sgim.types import IntArray
 
 #: paper §5.4: grid of the benchmark set
 BENCHMARK_GRID = (26, 16)

@@ -19,11 +19,9 @@ The servos receive the reference position and, as feed-forward, the reference ve
 from __future__ import annotations
 
 import numpy as np
-from numpy.typing import NDArray
 
 from sgim.envs.fishing.model import N_JOINTS
-
-FloatArray = NDArray[np.float64]
+from sgim.types import FloatArray
 
 #: default rest posture (rad): rod raised 1.1 rad above horizontal, pointing forward (+x), the
 #: hook hanging 0.9 m above the water
