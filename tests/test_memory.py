@@ -31,10 +31,10 @@ def small_index() -> Iterator[None]:
     with (
         mock.patch.object(memory_module, "_SCAN_EXACT_MAX", 3),
         mock.patch.object(memory_module, "_SAMPLE_SIZE", 2),
-        mock.patch.object(memory_module._OutcomeIndex, "BUFFER_MIN", 3),
-        mock.patch.object(memory_module._OutcomeIndex, "BUFFER_DIV", 3),
-        mock.patch.object(memory_module._ActionTiers, "BUFFER_MIN", 4),
-        mock.patch.object(memory_module._ActionTiers, "BUFFER_DIV", 3),
+        mock.patch.object(memory_module._OutcomeIndex, "BLOCK", 3),
+        mock.patch.object(memory_module._OutcomeIndex, "FACTOR", 2),
+        mock.patch.object(memory_module._ActionTiers, "BLOCK", 4),
+        mock.patch.object(memory_module._ActionTiers, "FACTOR", 3),
     ):
         yield
 
@@ -126,6 +126,8 @@ def test_queries_equal_brute_force(
         if small and len(A) >= 8:
             assert mem._oindex.tree is not None  # the kd-tree tiers were exercised
             assert mem._aindex is not None and mem._aindex.tree is not None
+            if bin(len(A) // 3).count("1") >= 2:  # several outcome trees (BLOCK 3, FACTOR 2)
+                assert len(mem._oindex.trees) >= 2
 
 
 def test_duplicates_straddling_the_tree_boundary_are_decided_by_index() -> None:
@@ -133,10 +135,10 @@ def test_duplicates_straddling_the_tree_boundary_are_decided_by_index() -> None:
     forces the enlarged re-query; the answer must still be the lowest indices."""
     with small_index():
         mem = Memory(1, 2)
-        ys = np.zeros((60, 2))
+        ys = np.zeros((62, 2))
         ys[::3] = 1.0  # every third point elsewhere
-        mem.add(np.arange(60.0)[:, None], ys)
-        assert 0 < mem._oindex.tree_end < 60
+        mem.add(np.arange(62.0)[:, None], ys)
+        assert 0 < mem._oindex.tree_end < 62 and len(mem._oindex.trees) >= 2
         want = np.flatnonzero(ys[:, 0] == 0)[:7]
         for q in (np.zeros(2), np.zeros((3, 2))):
             dist, idx = mem.nearest_outcomes(q, 7)
@@ -342,21 +344,42 @@ def test_version_1_state_is_read_by_reinserting() -> None:
         Memory.from_state(bad)
 
 
-def test_tree_boundary_jumps_follow_the_per_insert_rule() -> None:
-    for lo, div in ((2048, 16), (3, 3), (5, 2), (1, 16), (7, 4)):
+def test_tree_ranges_are_the_base_factor_digits_of_the_block_count() -> None:
+    """Ranges tile ``[0, (n // BLOCK) BLOCK)`` in order, one per nonzero base-``FACTOR`` digit of
+    ``n // BLOCK`` (highest first), and growing by one block rebuilds only the ranges it changes."""
+    for block, factor in ((2048, 8), (3, 2), (5, 3), (1, 8)):
         with (
-            mock.patch.object(memory_module._Tiers, "BUFFER_MIN", lo),
-            mock.patch.object(memory_module._Tiers, "BUFFER_DIV", div),
+            mock.patch.object(memory_module._Tiers, "BLOCK", block),
+            mock.patch.object(memory_module._Tiers, "FACTOR", factor),
         ):
-            tiers, end, ends = memory_module._Tiers(), 0, [0]
-            for n in range(1, 40000):
-                end = tiers.boundary(end, n)
-                ends.append(end)
-            jumps = sorted(set(ends) - {0})
-            got, e = [], 0
-            while (e := tiers.next_boundary(e)) < 40000:
-                got.append(e)
-            assert got == jumps, (lo, div)
+            tiers = memory_module._Tiers()
+            for m in range(0, 3000):
+                ranges = tiers.ranges(m * block + block - 1)
+                assert ranges == tiers.ranges(m * block)
+                ends = [e for _, e in ranges]
+                assert [s for s, _ in ranges] == [0, *ends][: len(ranges)]
+                assert (ends[-1] if ranges else 0) == m * block
+                digits, rest = [], m
+                while rest:
+                    rest, d = divmod(rest, factor)
+                    digits.append(d)
+                sizes = [d * factor**j * block for j, d in enumerate(digits) if d][::-1]
+                assert [e - s for s, e in ranges] == sizes
+    with (
+        mock.patch.object(memory_module._Tiers, "BLOCK", 2),
+        mock.patch.object(memory_module._Tiers, "FACTOR", 2),
+    ):
+        tiers = memory_module._Tiers()
+        y = np.arange(40.0).reshape(20, 2)
+        for n in range(1, 21):
+            before = {(s, e): id(t) for s, e, t in tiers.trees}
+            tiers.grew(y, n)
+            after = {(s, e): id(t) for s, e, t in tiers.trees}
+            assert all(after[r] == before[r] for r in after.keys() & before.keys())
+        assert [(s, e) for s, e, _ in tiers.trees] == [(0, 16), (16, 20)]  # 10 blocks = 0b1010
+        fresh = memory_module._Tiers()
+        fresh.rebuild(y, 20)
+        assert [(s, e) for s, e, _ in fresh.trees] == [(0, 16), (16, 20)]
 
 
 @pytest.mark.parametrize("n_a", [3, 16])

@@ -258,8 +258,8 @@ def test_7_absurd_task_spaces_and_goals_are_refused(cli: Cli, tmp_path: Path) ->
 
 def test_7_query_one_terminates_on_infinite_distances() -> None:
     with (
-        mock.patch.object(memory_module._OutcomeIndex, "BUFFER_MIN", 3),
-        mock.patch.object(memory_module._OutcomeIndex, "BUFFER_DIV", 3),
+        mock.patch.object(memory_module._OutcomeIndex, "BLOCK", 3),
+        mock.patch.object(memory_module._OutcomeIndex, "FACTOR", 2),
     ):
         mem = Memory(1, 2)
         ys = np.zeros((30, 2))

@@ -5,9 +5,10 @@ and, for each of the ``l_max`` candidates, its ``k_max`` nearest neighbours amon
 (24-D or 50-D, where a kd-tree is slower than a scan). The paper used an approximate search
 (FLANN); this module is exact. ``docs/inverse_model.md`` has the design and the measured costs.
 
-* **Outcomes**: a ``cKDTree`` over ``[0, b)`` and a scanned buffer ``[b, n)``; the tree is
-  rebuilt when the buffer reaches ``max(2048, n/16)`` points (a pure function of ``len``), so
-  the amortised cost per insert is O(log n) and nothing is rebuilt per movement.
+* **Outcomes**: ``cKDTree`` s over consecutive row ranges ``[0, b)`` (a logarithmic method: one
+  tree per nonzero base-8 digit of ``n // 2048``, a pure function of ``len``) and a scanned
+  buffer ``[b, n)`` of fewer than 2048 points, so the amortised build cost per insert is
+  O(log^2 n), nothing is rebuilt per movement and a query asks a few trees (:class:`_Tiers`).
 * **Action queries on demand** (``neighbourhood_k=None``): up to 12-D a kd-tree tier like the
   outcomes' (buffer filtered by the float32 scan below); above, the float32 scan, with each asked
   point's neighbourhood cached so that asking it again scans only the actions added since.
@@ -130,65 +131,94 @@ def _tree(points: FloatArray) -> cKDTree:
 
 
 class _Tiers:
-    """A kd-tree over the rows ``[0, tree_end)`` of a growing array and a scanned buffer
-    ``[tree_end, n)``.
+    """kd-trees over consecutive row ranges ``[0, tree_end)`` of a growing array, and a scanned
+    buffer ``[tree_end, n)`` of fewer than ``BLOCK`` rows (a logarithmic method).
 
-    The tree is rebuilt over all rows when the buffer reaches ``max(BUFFER_MIN, n // BUFFER_DIV)``
-    rows: the boundary is a pure function of ``n``, and the amortised build work per insert is
-    ``BUFFER_DIV`` point-builds. A query costs one tree query plus a scan of at most
-    ``n / BUFFER_DIV`` rows (cheaper than a second tree query, whose Python overhead is about
-    10 us). Tree answers are re-scored canonically; the tree is asked for one point more than
-    needed, and if that extra point is not clearly farther (relative slack ``_REL``, far above
-    the rounding differences) than the ``k``-th answer, the query is repeated asking for more, so
-    ties and near-ties are decided exactly.
+    The ranges are a pure function of ``n``: with ``m = n // BLOCK`` written in base ``FACTOR``,
+    ``m = sum_j d_j FACTOR^j``, each nonzero digit ``d_j`` (highest first) is one tree over
+    ``d_j FACTOR^j BLOCK`` rows. When ``m`` grows only the ranges that change are rebuilt, so a
+    row takes part in about ``FACTOR / 2`` builds per digit, ``log_FACTOR(n / BLOCK)`` digits in
+    all, and a query asks at most as many trees (3 at 1M rows) plus a scan of the buffer. Before
+    (one tree and a buffer of up to ``n / 16`` rows) the buffer scan grew linearly with ``n``
+    (``docs/performance.md``). Tree answers are re-scored canonically; each tree is asked for one
+    point more than needed, and if that extra point is not clearly farther (relative slack
+    ``_REL``, far above the rounding differences) than the ``k``-th answer, the query is repeated
+    asking for more, so ties and near-ties are decided exactly.
     """
 
-    BUFFER_MIN = 2048
-    BUFFER_DIV = 16
+    BLOCK = 2048
+    FACTOR = 8
     _REL = 1e-10
 
     def __init__(self) -> None:
         self.tree_end = 0
-        self.tree: cKDTree | None = None
+        self._blocks = 0  # n // BLOCK at the last build
+        #: ``(start, end, tree)`` per range, in row order
+        self.trees: list[tuple[int, int, cKDTree]] = []
+
+    @property
+    def tree(self) -> cKDTree | None:
+        """The first (largest) tree, ``None`` while every row is in the buffer."""
+        return self.trees[0][2] if self.trees else None
 
     def bounded(self, d2k: FloatArray, last: float) -> bool:
-        """Whether the tree's farthest returned distance ``last`` proves ``d2k`` complete."""
+        """Whether ``last``, the smallest of the trees' farthest returned distances (``inf`` for
+        a tree asked for all its rows), proves ``d2k`` complete."""
         return not last < np.inf or bool(d2k[-1] < last * last * (1.0 - self._REL))
 
-    def boundary(self, tree_end: int, n: int) -> int:
-        """The tree's extent after the ``n``-th point arrives."""
-        return n if n - tree_end >= max(self.BUFFER_MIN, n // self.BUFFER_DIV) else tree_end
+    def ranges(self, n: int) -> list[tuple[int, int]]:
+        """The trees' row ranges for ``n`` rows (class docstring)."""
+        m = n // self.BLOCK
+        p = 1
+        while p * self.FACTOR <= m:
+            p *= self.FACTOR
+        out: list[tuple[int, int]] = []
+        start = 0
+        while p >= 1 and m > 0:
+            d, m = divmod(m, p)
+            if d:
+                out.append((start, start + d * p * self.BLOCK))
+                start += d * p * self.BLOCK
+            p //= self.FACTOR
+        return out
 
     def grew(self, y: FloatArray, n: int) -> None:
-        """Update after the outcomes ``y`` (row-major) grew to ``n`` rows."""
-        end = self.boundary(self.tree_end, n)
-        if end != self.tree_end:
-            self.tree_end = end
-            self.tree = _tree(y[:end])
-
-    def next_boundary(self, tree_end: int) -> int:
-        """The smallest ``n > tree_end`` at which :meth:`boundary` moves the tree's extent:
-        ``t = n - tree_end`` is the smallest ``t >= BUFFER_MIN`` with
-        ``t >= (tree_end + t) // BUFFER_DIV`` (``t - (tree_end + t) // BUFFER_DIV`` does not
-        decrease with ``t``, and ``t >= tree_end / (BUFFER_DIV - 1)`` satisfies it)."""
-        lo, div = self.BUFFER_MIN, self.BUFFER_DIV
-        t = max(lo, -(-tree_end // (div - 1)))
-        while t > lo and t - 1 >= (tree_end + t - 1) // div:
-            t -= 1
-        return tree_end + t
+        """Update after the rows ``y`` (row-major) grew to ``n``."""
+        if n // self.BLOCK != self._blocks:
+            self._build(y, n)
 
     def rebuild(self, y: FloatArray, n: int) -> None:
-        """The index of a memory grown one point at a time to ``n`` rows (one tree build)."""
-        end = 0
-        while (nxt := self.next_boundary(end)) <= n:
-            end = nxt
-        self.tree_end = end
-        self.tree = _tree(y[:end]) if end > 0 else None
+        """The index of an array grown one row at a time to ``n`` rows."""
+        self.trees = []
+        self._build(y, n)
+
+    def _build(self, y: FloatArray, n: int) -> None:
+        old = {(s, e): t for s, e, t in self.trees}
+        self.trees = [
+            (s, e, old[(s, e)] if (s, e) in old else _tree(y[s:e])) for s, e in self.ranges(n)
+        ]
+        self.tree_end = self.trees[-1][1] if self.trees else 0
+        self._blocks = n // self.BLOCK
+
+    def ask(self, q: FloatArray, kk: int, extra: int) -> tuple[list[IntArray], FloatArray]:
+        """Each tree's ``min(kk + extra, size)`` nearest rows to the queries ``q`` ``(Q, d)``:
+        global row indices ``(Q, m_i)`` per tree, and per query the smallest farthest distance
+        among the trees not asked for all their rows (``inf`` if none)."""
+        nq = q.shape[0]
+        last = np.full(nq, np.inf)
+        found: list[IntArray] = []
+        for start, end, tree in self.trees:
+            m = min(kk + extra, end - start)
+            dist, loc = tree.query(q, k=m)
+            found.append(np.asarray(loc, dtype=np.int64).reshape(nq, m) + start)
+            if m < end - start:
+                last = np.minimum(last, np.asarray(dist, dtype=float).reshape(nq, m)[:, -1])
+        return found, last
 
 
 class _OutcomeIndex(_Tiers):
-    """Exact kNN over a growing outcome array (:class:`_Tiers`, about 2 us of amortised build
-    per insert at 100k in 2-D), re-scored with :func:`outcome_sq_distances`."""
+    """Exact kNN over a growing outcome array (:class:`_Tiers`), re-scored with
+    :func:`outcome_sq_distances`."""
 
     def query_one(
         self, yt: FloatArray, n: int, q: FloatArray, k: int, extra: int = 1
@@ -198,17 +228,14 @@ class _OutcomeIndex(_Tiers):
         t_end = self.tree_end
         d2 = _sq_cols(yt[:, t_end:n], q)
         last = np.inf
-        if self.tree is None:
+        if not self.trees:
             ix = np.flatnonzero(d2 <= np.partition(d2, kk - 1)[kk - 1]) if n > kk else None
         else:
-            m = min(kk + extra, t_end)
-            dist, tix = self.tree.query(q, k=m)
-            if m == 1:
-                tix = np.array([tix])
-            elif m < t_end:
-                last = float(dist[-1])
+            found, lasts = self.ask(q[None, :], kk, extra)
+            tix = np.concatenate([f[0] for f in found])
+            last = float(lasts[0])
             td2 = _sq_cols(yt[:, tix], q)
-            if m >= kk:  # buffer points beyond the tree's kk-th answer cannot be in the top kk
+            if tix.shape[0] >= kk:  # buffer points beyond the trees' kk-th cannot be in the top kk
                 ix = np.flatnonzero(d2 <= np.partition(td2, kk - 1)[kk - 1])
             else:
                 ix = None
@@ -217,13 +244,13 @@ class _OutcomeIndex(_Tiers):
         else:
             d2 = d2[ix]
             ix += t_end
-        if self.tree is not None:
+        if self.trees:
             ix = np.concatenate((tix, ix))
             d2 = np.concatenate((td2, d2))
         order = np.lexsort((ix, d2))[:kk]
         d2k = d2[order]
-        # ask the tree for more points unless its answer already bounds the k-th distance; with
-        # the whole tree asked (``last`` = inf) the answer is exact: stop (also when d2 is inf)
+        # ask the trees for more points unless their answers already bound the k-th distance;
+        # with every tree asked for all its rows (``last`` = inf) the answer is exact: stop
         if not self.bounded(d2k, last):
             return self.query_one(yt, n, q, k, extra=max(2 * extra, 8))
         return d2k, ix[order]
@@ -242,20 +269,17 @@ class _OutcomeIndex(_Tiers):
         parts_ix: list[IntArray] = []
         last = np.full(nq, np.inf)
         thr = np.full((nq, 1), np.inf)
-        if self.tree is not None:
-            m = min(kk + extra, t_end)
-            dist, loc = self.tree.query(q, k=m)
-            loc = np.asarray(loc, dtype=np.int64).reshape(nq, m)
+        if self.trees:
+            found, last = self.ask(q, kk, extra)
+            loc = np.concatenate(found, axis=1)
             td2 = _sq_cols(yt[:, loc], qc)
             parts_ix.append(loc)
             parts_d2.append(td2)
-            if m < t_end:
-                last = np.asarray(dist, dtype=float).reshape(nq, m)[:, -1]
-            if m >= kk:
+            if loc.shape[1] >= kk:
                 thr = np.partition(td2, kk - 1, axis=1)[:, kk - 1 : kk]
         if n > t_end:
             d2b = _sq_cols(yt[:, None, t_end:n], qc)  # (Q, nb)
-            if self.tree is None and n > kk:
+            if not self.trees and n > kk:
                 thr = np.partition(d2b, kk - 1, axis=1)[:, kk - 1 : kk]
             rows, cols = np.nonzero(d2b <= thr)  # row-major: rows ascending
             counts = np.bincount(rows, minlength=nq)
@@ -621,19 +645,17 @@ class Memory:
             order = np.argsort(d2, kind="stable")[:kk]  # ix ascending: ties by index
             return d2[order], ix[order]
         extra = 1
-        while True:  # tree tier [0, tree_end) and scanned buffer (see _Tiers)
-            m = min(kk + extra, t.tree_end)
-            dist, tix = t.tree.query(x, k=m)
-            tix = np.atleast_1d(tix).astype(np.int64)
-            last = float(np.atleast_1d(dist)[-1]) if m < t.tree_end else np.inf
+        while True:  # kd-tree tiers [0, tree_end) and scanned buffer (see _Tiers)
+            found, lasts = t.ask(x[None, :], kk, extra)
+            tix = np.concatenate([f[0] for f in found])
             td2 = action_sq_distances(self._a[tix], x)
-            bound = float(np.partition(td2, kk - 1)[kk - 1]) if m >= kk else np.inf
+            bound = float(np.partition(td2, kk - 1)[kk - 1]) if tix.shape[0] >= kk else np.inf
             bd2, bix = self._action_candidates(x, xx, kk, t.tree_end, bound)
             d2 = np.concatenate((td2, bd2))
             ix = np.concatenate((tix, bix))
             order = np.lexsort((ix, d2))[:kk]
             d2k = d2[order]
-            if t.bounded(d2k, last):
+            if t.bounded(d2k, float(lasts[0])):
                 return d2k, ix[order]
             extra = max(2 * extra, 8)
 
