@@ -21,7 +21,9 @@ from sgim.experiment.loop import RUN_LOCK_FILE, RunConfig, complete_run_problem,
 from sgim.io import LockHeld, hold_lock
 from sgim.memory import Memory
 from sgim.sets.data import BenchmarkSet
-from sgim.sweep.runner import LOCK_FILE, Preset, _lock, load_runs, run_sweep
+from sgim.sweep import Preset, load_runs, run_sweep
+from sgim.sweep.records import LOCK_FILE
+from sgim.sweep.runner import _lock
 
 #: ``cli(*args)`` -> (exit code, stdout, stderr)
 Cli = Callable[..., tuple[int, str, str]]

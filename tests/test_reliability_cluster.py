@@ -11,7 +11,7 @@ import pytest
 from typer.testing import CliRunner
 
 from sgim.config import ConfigError
-from sgim.sweep.runner import check_scheduler_address, tls_security
+from sgim.sweep.executors import check_scheduler_address, tls_security
 
 pytest.importorskip("distributed")
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sgim.sweep.runner import LOCK_FILE
+from sgim.sweep.records import LOCK_FILE
 
 
 def _sgim(*args: str) -> list[str]:

@@ -17,7 +17,7 @@ from sgim.analysis.report import f1_data, f2_data, f3_data, make_figures
 from sgim.analysis.stats import self_generated_goals
 from sgim.sets.data import BenchmarkSet, build_benchmark
 from sgim.spaces import Box
-from sgim.sweep.runner import Preset, load_runs, run_sweep
+from sgim.sweep import Preset, load_runs, run_sweep
 
 BOX = Box([-1, -1], [1, 1])
 

@@ -27,7 +27,7 @@ from sgim.experiment.evaluation import EVALUATION_COLUMNS
 from sgim.experiment.loop import RunConfig
 from sgim.io import atomic_savez, atomic_write_json
 from sgim.sets.data import BenchmarkSet, build_benchmark
-from sgim.sweep.runner import Preset, load_runs, run_sweep
+from sgim.sweep import Preset, load_runs, run_sweep
 
 
 def rng() -> np.random.Generator:

@@ -16,7 +16,7 @@ from sgim.learners.sgim_acts import Kind, SgimActs, choose_pair, leaf_index, str
 from sgim.memory import Memory
 from sgim.sets.data import BenchmarkSet, GridCells, TeachingSet, default_benchmark
 from sgim.spaces import Box
-from sgim.sweep.runner import PRESETS, teacher_set
+from sgim.sweep.preset import PRESETS, teacher_set
 from sgim.teaching.teachers import Knowledge, ScriptedTeacher, make_teacher, make_teachers
 
 N_A = 3
@@ -337,7 +337,7 @@ def _fake(
 
 def _claims(tmp: Path, acts_demos: int, acts_err: float, to_right: float) -> dict[str, object]:
     from sgim.analysis.stats import StatsOptions, evaluate_claims
-    from sgim.sweep.runner import load_runs
+    from sgim.sweep import load_runs
 
     g = np.random.default_rng(0)
     ts = teacher_set(0.33)
@@ -408,7 +408,7 @@ def test_random_share_strategy_frequencies(mode: str) -> None:
 
 def test_f5_data_from_a_real_run(tmp_path: Path) -> None:
     from sgim.analysis.report import f5_data, movement_strategies
-    from sgim.sweep.runner import load_runs
+    from sgim.sweep import load_runs
 
     cfg = RunConfig.from_dict(
         {

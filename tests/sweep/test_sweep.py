@@ -18,16 +18,8 @@ import pytest
 from typer.testing import CliRunner
 
 from sgim.config import ConfigError
-from sgim.sweep.runner import (
-    LOCK_FILE,
-    PRESETS,
-    SWEEP_FILE,
-    Preset,
-    load_runs,
-    run_one,
-    run_seed,
-    run_sweep,
-)
+from sgim.sweep import PRESETS, Preset, load_runs, run_one, run_seed, run_sweep
+from sgim.sweep.records import LOCK_FILE, SWEEP_FILE
 
 #: a sweep of 6 runs on the arm, a few seconds in all
 TINY = Preset(
@@ -157,7 +149,7 @@ def test_bad_presets_name_the_field(change: dict[str, object], field: str) -> No
 
 
 def test_dask_local_cluster_gives_the_same_bytes(reference: Path, tmp_path: Path) -> None:
-    from sgim.sweep.runner import dask_executor
+    from sgim.sweep import dask_executor
 
     with dask_executor(local_cluster=True, workers=2) as (executor, label):
         result = run_sweep(TINY, tmp_path, executor, executor_label=label)

@@ -46,16 +46,16 @@ from sgim.analysis.stats import (
 from sgim.config import ConfigError
 from sgim.io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from sgim.sets.data import BenchmarkSet, TeachingSet
-from sgim.sweep.runner import (
-    ALL_LEARNERS,
+from sgim.sweep.preset import ALL_LEARNERS
+from sgim.sweep.records import (
     BENCHMARK_FILE,
     TEACHING_FILE,
-    TEACHING_LEARNERS,
     RunRecord,
     group_runs,
     load_runs,
     read_sweep_file,
 )
+from sgim.teaching.teachers import TEACHING_LEARNERS
 from sgim.types import STRATEGY_NAMES
 
 if TYPE_CHECKING:

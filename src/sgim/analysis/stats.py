@@ -60,7 +60,7 @@ from scipy.spatial import cKDTree
 
 from sgim.sets.data import BenchmarkSet, TeachingSet
 from sgim.spaces import FloatArray
-from sgim.sweep.runner import RunRecord, group_runs
+from sgim.sweep.records import RunRecord, group_runs
 
 Alternative = Literal["greater", "less", "two-sided"]
 Verdict = Literal["held", "not held", "not tested"]

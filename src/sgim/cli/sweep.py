@@ -50,7 +50,7 @@ def resolve_preset(
 ) -> Any:
     """The preset named ``preset``, then the TOML ``config``, then explicit options, then
     ``--set key=value`` assignments (each later source wins)."""
-    from sgim.sweep.runner import PRESETS, Preset
+    from sgim.sweep.preset import PRESETS, Preset
 
     if preset not in PRESETS:
         raise ConfigError(f"preset: unknown preset {preset!r}; choose one of {', '.join(PRESETS)}")
@@ -115,7 +115,8 @@ def reproduce_command(
 ) -> None:
     """Run {random, SAGG-RIAC, SGIM-D, demos-only} x {small, large} x seeds, then the report."""
     from sgim.io import writable_dir_problem
-    from sgim.sweep.runner import check_scheduler_address, dask_executor, run_sweep, tls_security
+    from sgim.sweep.executors import check_scheduler_address, dask_executor, tls_security
+    from sgim.sweep.runner import run_sweep
 
     p = resolve_preset(
         preset,
