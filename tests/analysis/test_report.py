@@ -13,16 +13,10 @@ import numpy as np
 import pytest
 from scipy import stats as sps
 
+from sgim.analysis.claims import StatsOptions, evaluate_claims
+from sgim.analysis.measures import cell_counts, normalised_entropy
 from sgim.analysis.report import SUMMARY_COLUMNS, build_report
-from sgim.analysis.stats import (
-    StatsOptions,
-    cell_counts,
-    evaluate_claims,
-    normalised_entropy,
-    one_sample,
-    welch,
-    welch_contrast,
-)
+from sgim.analysis.statistics import one_sample, welch, welch_contrast
 from sgim.experiment.evaluation import EVALUATION_COLUMNS
 from sgim.experiment.loop import RunConfig
 from sgim.io import atomic_savez, atomic_write_json

@@ -336,7 +336,7 @@ def _fake(
 
 
 def _claims(tmp: Path, acts_demos: int, acts_err: float, to_right: float) -> dict[str, object]:
-    from sgim.analysis.stats import StatsOptions, evaluate_claims
+    from sgim.analysis.claims import StatsOptions, evaluate_claims
     from sgim.sweep import load_runs
 
     g = np.random.default_rng(0)

@@ -1,1 +1,2 @@
-"""Statistics of the claims (``stats``), figures (``plots``, ``plots_sets``) and the report."""
+"""The claims and their tests (``claims``, ``measures``, ``statistics``), figures (``plots``,
+``plots_sets``) and the report."""

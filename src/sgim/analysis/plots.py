@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
-from sgim.analysis.stats import mean_ci
+from sgim.analysis.statistics import mean_ci
 from sgim.sets.data import BenchmarkSet, TeachingSet
 from sgim.spaces import Box, FloatArray
 

@@ -7,7 +7,7 @@ and writes
 - ``report.html``: figures F1-F5 embedded as base64 PNG (also written to ``figures/F*.png``),
   per-condition results, the claims C1-C6, L1 (the goal-random ablation) and C7-C8 (the active
   learner)
-  with verdicts and test numbers (``sgim.analysis.stats``), where the time went (each run's
+  with verdicts and test numbers (``sgim.analysis.claims``), where the time went (each run's
   ``result.json`` ``timing_s``: environment, learner, evaluation, io), failed runs, the preset;
 - ``summary.csv``: one row per run (condition, seed, status, final errors, coverage, times);
 - ``claims.json``: the claims as data.
@@ -33,15 +33,21 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from sgim import __version__
-from sgim.analysis import plots, stats
-from sgim.analysis.stats import (
+from sgim.analysis import claims as claims_module
+from sgim.analysis import plots
+from sgim.analysis.claims import (
+    ACTIVE,
     Claim,
     ConditionSummary,
     StatsOptions,
     evaluate_claims,
+    summarise_conditions,
+)
+from sgim.analysis.measures import (
+    in_boxes,
     in_reachable,
     self_generated_goals,
-    summarise_conditions,
+    specialist_regions,
 )
 from sgim.config import ConfigError
 from sgim.io import atomic_write_bytes, atomic_write_json, atomic_write_text
@@ -325,11 +331,11 @@ def f5_data(
     per teaching condition the error curves and the cumulative demonstrations at each evaluation.
     """
     groups = group_runs(runs)
-    space = "small" if groups.get((stats.ACTIVE, "small")) else "large"
-    acts = groups.get((stats.ACTIVE, space))
+    space = "small" if groups.get((ACTIVE, "small")) else "large"
+    acts = groups.get((ACTIVE, space))
     if not acts:
         return None
-    regions = stats.specialist_regions(acts[0])
+    regions = specialist_regions(acts[0])
     n = min(len(r.trace["strategy"]) for r in acts)
     edges = np.arange(0, n + F5_BIN, F5_BIN)
     edges[-1] = min(edges[-1], n)
@@ -339,7 +345,7 @@ def f5_data(
         per_run = []
         for r in acts:
             idx, labels = movement_strategies(r)
-            inside = stats.in_boxes(np.asarray(r.trace["goals"], dtype=float)[:n], boxes)
+            inside = in_boxes(np.asarray(r.trace["goals"], dtype=float)[:n], boxes)
             counts = np.zeros((len(labels), len(edges) - 1))
             for b in range(len(edges) - 1):
                 sel = inside[edges[b] : edges[b + 1]]
@@ -352,7 +358,7 @@ def f5_data(
         shares[name] = {k: mean[j] for j, k in enumerate(labels) if j == 0 or mean[j].any()}
     curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     for (label, ts), rs in sorted(groups.items()):
-        if ts != space or not (label == stats.ACTIVE or rs[0].learner in ("sgim-d", "sagg-riac")):
+        if ts != space or not (label == ACTIVE or rs[0].learner in ("sgim-d", "sagg-riac")):
             continue
         t = min(len(r.evaluations["movement"]) for r in rs)
         mv = rs[0].evaluations["movement"][:t]
@@ -598,8 +604,8 @@ def render_html(
         f"{len(benchmark.goals)} goals ({_e(benchmark.provenance)}).</p>",
         "<h2>Claims (algorithms §8)</h2>",
         _claims_html(claims),
-        "<details><summary>How the claims are measured (sgim.analysis.stats)</summary><pre>"
-        + _e(stats.__doc__ or "")
+        "<details><summary>How the claims are measured (sgim.analysis.claims)</summary><pre>"
+        + _e(claims_module.__doc__ or "")
         + "</pre></details>",
         "<h2>Results per condition</h2>",
         _table(

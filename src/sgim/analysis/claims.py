@@ -50,19 +50,36 @@ Measures (``n_occ`` occupied benchmark cells, the estimate of the reachable spac
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
-from scipy import stats as sps
-from scipy.spatial import cKDTree
 
+from sgim.analysis.measures import (
+    cell_counts,
+    concentration_disc,
+    demonstration_outcomes,
+    demonstrations_used,
+    in_reachable,
+    normalised_entropy,
+    request_shares,
+    self_generated_goals,
+    share_within,
+    specialist_regions,
+)
+from sgim.analysis.statistics import (
+    Alternative,
+    Comparison,
+    mean_ci,
+    one_sample,
+    welch,
+    welch_contrast,
+)
 from sgim.sets.data import BenchmarkSet, TeachingSet
-from sgim.spaces import FloatArray
 from sgim.sweep.records import RunRecord, group_runs
+from sgim.types import FloatArray
 
-Alternative = Literal["greater", "less", "two-sided"]
 Verdict = Literal["held", "not held", "not tested"]
 
 #: claim id -> the paper's statement (algorithms §8)
@@ -116,30 +133,6 @@ class StatsOptions:
 
 
 @dataclass(frozen=True)
-class Comparison:
-    """One statistical test: ``estimate`` is ``mean_a - mean_b`` (or ``mean_a - reference``)."""
-
-    description: str
-    test: str
-    alternative: Alternative
-    n_a: int
-    mean_a: float
-    mean_b: float
-    estimate: float
-    ci_low: float
-    ci_high: float
-    statistic: float
-    df: float
-    p_value: float
-    #: Hedges' g for two samples; (mean - reference) / sd for one sample
-    effect_size: float
-    n_b: int = 0
-
-    def significant(self, alpha: float) -> bool:
-        return bool(np.isfinite(self.p_value) and self.p_value < alpha)
-
-
-@dataclass(frozen=True)
 class Claim:
     """A claim's verdict with its tests and the numbers behind it."""
 
@@ -162,277 +155,6 @@ class ConditionSummary:
     error_ci: tuple[float, float]
     coverage_mean: float
     coverage_ci: tuple[float, float]
-
-
-# ----------------------------------------------------------------------------------------------
-# tests
-
-
-def mean_ci(x: Sequence[float] | FloatArray, level: float = 0.95) -> tuple[float, float, float]:
-    """Mean and Student-t interval ``mean ± t_{(1+level)/2, n-1} s / sqrt(n)`` (NaN for n < 2)."""
-    a = np.asarray(x, dtype=float)
-    m = float(a.mean()) if a.size else math.nan
-    if a.size < 2:
-        return m, math.nan, math.nan
-    half = float(sps.t.ppf((1 + level) / 2, a.size - 1) * a.std(ddof=1) / math.sqrt(a.size))
-    return m, m - half, m + half
-
-
-def _boot_means(x: FloatArray, n_boot: int, rng: np.random.Generator) -> FloatArray:
-    idx = rng.integers(0, x.size, size=(n_boot, x.size))
-    return np.asarray(x[idx].mean(axis=1), dtype=float)
-
-
-def _p_from_t(t: float, df: float, alternative: Alternative) -> float:
-    if alternative == "greater":
-        return float(sps.t.sf(t, df))
-    if alternative == "less":
-        return float(sps.t.cdf(t, df))
-    return float(2 * sps.t.sf(abs(t), df))
-
-
-def _degenerate_p(diff: float, alternative: Alternative) -> float:
-    """p-value when every sample has zero variance: the difference is exact."""
-    if diff == 0:
-        return 1.0
-    if alternative == "two-sided":
-        return 0.0
-    return 0.0 if (diff > 0) == (alternative == "greater") else 1.0
-
-
-def welch(
-    a: Sequence[float] | FloatArray,
-    b: Sequence[float] | FloatArray,
-    *,
-    alternative: Alternative,
-    rng: np.random.Generator,
-    n_boot: int = 5000,
-    description: str = "",
-) -> Comparison:
-    """Welch's t-test of ``mean(a) - mean(b)`` with a bootstrap 95% interval and Hedges' g."""
-    x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
-    if x.size < 2 or y.size < 2:
-        raise ValueError(f"welch: need >= 2 values per sample, got {x.size} and {y.size}")
-    diff = float(x.mean() - y.mean())
-    vx, vy = float(x.var(ddof=1)), float(y.var(ddof=1))
-    se2 = vx / x.size + vy / y.size
-    if se2 == 0:
-        t, df, p = (
-            (math.copysign(math.inf, diff) if diff else 0.0),
-            math.nan,
-            _degenerate_p(diff, alternative),
-        )
-    else:  # as scipy.stats.ttest_ind(equal_var=False), without its warning for constant samples
-        t = diff / math.sqrt(se2)
-        df = se2**2 / ((vx / x.size) ** 2 / (x.size - 1) + (vy / y.size) ** 2 / (y.size - 1))
-        p = _p_from_t(t, df, alternative)
-    boots = _boot_means(x, n_boot, rng) - _boot_means(y, n_boot, rng)
-    lo, hi = np.quantile(boots, [0.025, 0.975])
-    n = x.size + y.size
-    sp = math.sqrt(((x.size - 1) * vx + (y.size - 1) * vy) / (n - 2))
-    g = (
-        diff / sp * (1 - 3 / (4 * n - 9))
-        if sp > 0
-        else math.copysign(math.inf, diff)
-        if diff
-        else 0.0
-    )
-    return Comparison(
-        description,
-        "Welch t",
-        alternative,
-        int(x.size),
-        float(x.mean()),
-        float(y.mean()),
-        diff,
-        float(lo),
-        float(hi),
-        t,
-        float(df),
-        p,
-        float(g),
-        n_b=int(y.size),
-    )
-
-
-def one_sample(
-    a: Sequence[float] | FloatArray,
-    reference: float,
-    *,
-    alternative: Alternative,
-    rng: np.random.Generator,
-    n_boot: int = 5000,
-    description: str = "",
-) -> Comparison:
-    """One-sample t-test of ``mean(a) - reference``, bootstrap 95% interval, ``(m - ref) / sd``."""
-    x = np.asarray(a, dtype=float)
-    if x.size < 2:
-        raise ValueError(f"one_sample: need >= 2 values, got {x.size}")
-    diff = float(x.mean() - reference)
-    sd = float(x.std(ddof=1))
-    if sd == 0:
-        t, p = (math.copysign(math.inf, diff) if diff else 0.0), _degenerate_p(diff, alternative)
-    else:
-        t = diff / (sd / math.sqrt(x.size))
-        p = _p_from_t(t, x.size - 1, alternative)
-    lo, hi = np.quantile(_boot_means(x, n_boot, rng) - reference, [0.025, 0.975])
-    eff = diff / sd if sd > 0 else (math.copysign(math.inf, diff) if diff else 0.0)
-    return Comparison(
-        description,
-        "one-sample t",
-        alternative,
-        int(x.size),
-        float(x.mean()),
-        float(reference),
-        diff,
-        float(lo),
-        float(hi),
-        float(t),
-        float(x.size - 1),
-        p,
-        float(eff),
-    )
-
-
-def welch_contrast(
-    groups: Sequence[Sequence[float] | FloatArray],
-    weights: Sequence[float],
-    *,
-    alternative: Alternative,
-    rng: np.random.Generator,
-    n_boot: int = 5000,
-    description: str = "",
-) -> Comparison:
-    """t-test of the contrast ``L = Σ w_i mean_i`` with unequal variances.
-
-    ``se^2 = Σ w_i^2 s_i^2 / n_i``; Welch-Satterthwaite
-    ``df = se^4 / Σ (w_i^2 s_i^2 / n_i)^2 / (n_i - 1)``.
-    ``mean_a`` holds ``L``; the effect size is ``L`` over the pooled within-group sd.
-    """
-    xs = [np.asarray(g, dtype=float) for g in groups]
-    if len(xs) != len(weights) or any(x.size < 2 for x in xs):
-        raise ValueError("welch_contrast: need one weight per group and >= 2 values per group")
-    w = np.asarray(weights, dtype=float)
-    est = float(sum(wi * x.mean() for wi, x in zip(w, xs, strict=True)))
-    terms = [wi**2 * x.var(ddof=1) / x.size for wi, x in zip(w, xs, strict=True)]
-    se2 = float(sum(terms))
-    if se2 == 0:
-        t, df, p = (
-            (math.copysign(math.inf, est) if est else 0.0),
-            math.nan,
-            _degenerate_p(est, alternative),
-        )
-    else:
-        df = se2**2 / sum(tm**2 / (x.size - 1) for tm, x in zip(terms, xs, strict=True))
-        t = est / math.sqrt(se2)
-        p = _p_from_t(t, df, alternative)
-    boots = sum(wi * _boot_means(x, n_boot, rng) for wi, x in zip(w, xs, strict=True))
-    lo, hi = np.quantile(np.asarray(boots), [0.025, 0.975])
-    dof = sum(x.size - 1 for x in xs)
-    sp = math.sqrt(sum((x.size - 1) * x.var(ddof=1) for x in xs) / dof)
-    eff = est / sp if sp > 0 else (math.copysign(math.inf, est) if est else 0.0)
-    n = sum(x.size for x in xs)
-    return Comparison(
-        description,
-        "Welch contrast",
-        alternative,
-        int(n),
-        est,
-        0.0,
-        est,
-        float(lo),
-        float(hi),
-        float(t),
-        float(df),
-        p,
-        float(eff),
-    )
-
-
-# ----------------------------------------------------------------------------------------------
-# measures
-
-
-def occupied_cells(benchmark: BenchmarkSet) -> np.ndarray:
-    """Flat indices of the occupied benchmark cells (the reachable-space estimate)."""
-    return np.unique(benchmark.cells)
-
-
-def cell_centres(benchmark: BenchmarkSet, cells: np.ndarray) -> FloatArray:
-    grid = benchmark.grid
-    ij = np.stack(np.unravel_index(cells, grid.shape), axis=1).astype(float)
-    step = grid.box.size / np.asarray(grid.shape)
-    return np.asarray(grid.box.low + (ij + 0.5) * step, dtype=float)
-
-
-def cell_counts(points: FloatArray, benchmark: BenchmarkSet) -> np.ndarray:
-    """Number of ``points`` in each occupied benchmark cell (others are dropped)."""
-    occ = occupied_cells(benchmark)
-    idx = benchmark.grid.index(points) if len(points) else np.zeros(0, dtype=np.int64)
-    pos = np.searchsorted(occ, idx)
-    pos = np.clip(pos, 0, len(occ) - 1)
-    hit = occ[pos] == idx
-    return np.bincount(pos[hit], minlength=len(occ))
-
-
-def normalised_entropy(counts: np.ndarray) -> float:
-    """``-Σ p log p / log K`` over ``K`` cells (``p = counts / Σ counts``); 0 if nothing."""
-    total = counts.sum()
-    if total == 0 or len(counts) < 2:
-        return 0.0
-    p = counts[counts > 0] / total
-    return float(-(p * np.log(p)).sum() / math.log(len(counts)))
-
-
-def share_within(points: FloatArray, centre: FloatArray, radius: float) -> float:
-    if len(points) == 0:
-        return 0.0
-    return float(np.mean(np.linalg.norm(points - centre, axis=1) <= radius))
-
-
-def in_reachable(points: FloatArray, benchmark: BenchmarkSet) -> np.ndarray:
-    """Whether each point lies in an occupied benchmark cell."""
-    if len(points) == 0:
-        return np.zeros(0, dtype=bool)
-    return np.isin(benchmark.grid.index(points), occupied_cells(benchmark))
-
-
-def self_generated_goals(trace: Mapping[str, np.ndarray]) -> FloatArray:
-    """Goals chosen by the goal self-generation module (``goal_mode`` 1-3)."""
-    goals = np.asarray(trace["goals"], dtype=float)
-    mode = np.asarray(trace["goal_mode"])
-    keep = (mode > 0) & np.all(np.isfinite(goals), axis=1)
-    return goals[keep]
-
-
-def demonstration_outcomes(runs: Sequence[RunRecord]) -> FloatArray:
-    """The distinct demonstrated outcomes ``y_demo`` received by ``runs`` (by teaching source)."""
-    seen: dict[tuple[float, ...], FloatArray] = {}
-    for r in runs:
-        for y, src in zip(r.trace["demo_outcomes"], r.trace["demo_source"], strict=True):
-            key = (float(src),) if src >= 0 else tuple(np.round(y, 9))
-            seen.setdefault(key, np.asarray(y, dtype=float))
-    if not seen:
-        return np.zeros((0, 0))
-    return np.asarray([seen[k] for k in sorted(seen)])
-
-
-def concentration_disc(
-    random_outcomes: FloatArray, benchmark: BenchmarkSet, area_fraction: float
-) -> tuple[FloatArray, float, float]:
-    """C1's disc: ``(peak, radius, uniform share)`` (module docstring)."""
-    occ = occupied_cells(benchmark)
-    centres = cell_centres(benchmark, occ)
-    cell_area = float(np.prod(benchmark.grid.box.size / np.asarray(benchmark.grid.shape)))
-    radius = math.sqrt(area_fraction * len(occ) * cell_area / math.pi)
-    near = cKDTree(random_outcomes).query_ball_point(centres, radius, return_length=True)
-    peak = centres[int(np.argmax(near))]
-    uniform = float(np.mean(np.linalg.norm(centres - peak, axis=1) <= radius))
-    return peak, radius, uniform
-
-
-# ----------------------------------------------------------------------------------------------
-# claims
 
 
 def _fmt(x: float) -> str:
@@ -463,6 +185,41 @@ class _Groups:
     def missing(self, *needs: tuple[str, str]) -> list[str]:
         return [f"{lr}-{ts}" for lr, ts in needs if len(self.get(lr, ts)) < 2]
 
+    # the claims' tests draw their bootstrap from the claims' generator, in the claims' order
+    def welch(
+        self,
+        a: Sequence[float] | FloatArray,
+        b: Sequence[float] | FloatArray,
+        alternative: Alternative,
+        description: str,
+    ) -> Comparison:
+        """:func:`~sgim.analysis.statistics.welch` with the options' ``n_boot`` and ``rng``."""
+        return welch(
+            a,
+            b,
+            alternative=alternative,
+            rng=self.rng,
+            n_boot=self.opt.n_boot,
+            description=description,
+        )
+
+    def one_sample(
+        self,
+        a: Sequence[float] | FloatArray,
+        reference: float,
+        alternative: Alternative,
+        description: str,
+    ) -> Comparison:
+        """:func:`~sgim.analysis.statistics.one_sample` with the options' ``n_boot`` and ``rng``."""
+        return one_sample(
+            a,
+            reference,
+            alternative=alternative,
+            rng=self.rng,
+            n_boot=self.opt.n_boot,
+            description=description,
+        )
+
 
 def _not_tested(cid: str, missing: list[str]) -> Claim:
     return Claim(
@@ -475,7 +232,7 @@ def _verdict(ok: bool) -> Verdict:
 
 
 def claim_c1(g: _Groups) -> Claim:
-    bench, opt, rng = g.bench, g.opt, g.rng
+    bench, opt = g.bench, g.opt
     space = "small" if len(g.get("random", "small")) >= 2 else "large"
     if miss := g.missing(("random", space)):
         return _not_tested("C1", miss)
@@ -484,13 +241,11 @@ def claim_c1(g: _Groups) -> Claim:
     peak, radius, uniform = concentration_disc(np.concatenate(outcomes), bench, opt.area_fraction)
     shares = [share_within(y, peak, radius) for y in outcomes]
     ent = [normalised_entropy(cell_counts(y, bench)) for y in outcomes]
-    t = one_sample(
+    t = g.one_sample(
         shares,
         opt.c1_min_ratio * uniform,
-        alternative="greater",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description=f"share of random outcomes near the peak > {opt.c1_min_ratio:g} x uniform",
+        "greater",
+        f"share of random outcomes near the peak > {opt.c1_min_ratio:g} x uniform",
     )
     ratio = t.mean_a / uniform if uniform > 0 else math.inf
     summary = (
@@ -518,17 +273,15 @@ def claim_c1(g: _Groups) -> Claim:
 
 
 def claim_c2(g: _Groups) -> Claim:
-    bench, opt, rng = g.bench, g.opt, g.rng
+    bench, opt = g.bench, g.opt
     if miss := g.missing(("random", "small"), ("sagg-riac", "small")):
         return _not_tested("C2", miss)
     rnd, sr = g.get("random", "small"), g.get("sagg-riac", "small")
-    cov = welch(
+    cov = g.welch(
         [r.final_coverage for r in sr],
         [r.final_coverage for r in rnd],
-        alternative="greater",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description="final coverage: SAGG-RIAC > random (small)",
+        "greater",
+        "final coverage: SAGG-RIAC > random (small)",
     )
 
     def ent(runs: list[RunRecord]) -> list[float]:
@@ -536,13 +289,8 @@ def claim_c2(g: _Groups) -> Claim:
             normalised_entropy(cell_counts(np.asarray(r.trace["outcomes"]), bench)) for r in runs
         ]
 
-    uni = welch(
-        ent(sr),
-        ent(rnd),
-        alternative="greater",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description="normalised outcome entropy: SAGG-RIAC > random (small)",
+    uni = g.welch(
+        ent(sr), ent(rnd), "greater", "normalised outcome entropy: SAGG-RIAC > random (small)"
     )
     ok = cov.significant(opt.alpha) and uni.significant(opt.alpha)
     summary = (
@@ -553,7 +301,7 @@ def claim_c2(g: _Groups) -> Claim:
 
 
 def claim_c3(g: _Groups) -> Claim:
-    bench, opt, rng = g.bench, g.opt, g.rng
+    bench, opt = g.bench, g.opt
     if miss := g.missing(("random", "small"), ("sagg-riac", "small"), ("sgim-d", "small")):
         return _not_tested("C3", miss)
     if g.teaching is not None:
@@ -586,21 +334,17 @@ def claim_c3(g: _Groups) -> Claim:
         return float(np.mean([h > 0 for h in hits(learner)]))
 
     sg = hits("sgim-d")
-    t_r = welch(
+    t_r = g.welch(
         sg,
         hits("random"),
-        alternative="greater",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description="share of outcomes in the isolated region: SGIM-D > random (small)",
+        "greater",
+        "share of outcomes in the isolated region: SGIM-D > random (small)",
     )
-    t_s = welch(
+    t_s = g.welch(
         sg,
         hits("sagg-riac"),
-        alternative="greater",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description="share of outcomes in the isolated region: SGIM-D > SAGG-RIAC (small)",
+        "greater",
+        "share of outcomes in the isolated region: SGIM-D > SAGG-RIAC (small)",
     )
     ok = t_r.significant(opt.alpha) and t_s.significant(opt.alpha)
     summary = (
@@ -632,25 +376,18 @@ def _errors(runs: list[RunRecord]) -> list[float]:
 
 
 def claim_c4(g: _Groups) -> Claim:
-    opt, rng = g.opt, g.rng
+    opt = g.opt
     if miss := g.missing(("sgim-d", "small"), ("sagg-riac", "small"), ("demos-only", "small")):
         return _not_tested("C4", miss)
     sg = _errors(g.get("sgim-d", "small"))
-    t1 = welch(
-        sg,
-        _errors(g.get("sagg-riac", "small")),
-        alternative="less",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description="final error: SGIM-D < SAGG-RIAC (small)",
+    t1 = g.welch(
+        sg, _errors(g.get("sagg-riac", "small")), "less", "final error: SGIM-D < SAGG-RIAC (small)"
     )
-    t2 = welch(
+    t2 = g.welch(
         sg,
         _errors(g.get("demos-only", "small")),
-        alternative="less",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description="final error: SGIM-D < demonstrations-only (small)",
+        "less",
+        "final error: SGIM-D < demonstrations-only (small)",
     )
     ok = t1.significant(opt.alpha) and t2.significant(opt.alpha)
     summary = (
@@ -664,7 +401,7 @@ def claim_l1(g: _Groups) -> Claim:
     """L1: one-sided Welch tests of the final errors, SAGG-RIAC < goal-random and goal-random <
     random, in each task space that has all three (random ignores the task space: its small-space
     runs stand for both when it has no large-space runs)."""
-    opt, rng = g.opt, g.rng
+    opt = g.opt
     tests: list[Comparison] = []
     parts = []
     for space in ("small", "large"):
@@ -675,16 +412,7 @@ def claim_l1(g: _Groups) -> Claim:
         sr, gr = _errors(g.get("sagg-riac", space)), _errors(g.get("goal-random", space))
         rnd = _errors(g.get("random", rnd_space))
         for a, b, what in ((sr, gr, "SAGG-RIAC < goal-random"), (gr, rnd, "goal-random < random")):
-            tests.append(
-                welch(
-                    a,
-                    b,
-                    alternative="less",
-                    rng=rng,
-                    n_boot=opt.n_boot,
-                    description=f"final error: {what} ({space})",
-                )
-            )
+            tests.append(g.welch(a, b, "less", f"final error: {what} ({space})"))
         t1, t2 = tests[-2], tests[-1]
         parts.append(
             f"{space}: SAGG-RIAC {_fmt(t1.mean_a)}, goal-random {_fmt(t1.mean_b)} ({_p(t1)}), "
@@ -703,21 +431,14 @@ def claim_c5(g: _Groups) -> Claim:
     if miss := g.missing(*needs):
         return _not_tested("C5", miss)
     e = {k: _errors(g.get(*k)) for k in needs}
-    grow_sr = welch(
+    grow_sr = g.welch(
         e["sagg-riac", "large"],
         e["sagg-riac", "small"],
-        alternative="greater",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description="SAGG-RIAC final error: large > small",
+        "greater",
+        "SAGG-RIAC final error: large > small",
     )
-    grow_sg = welch(
-        e["sgim-d", "large"],
-        e["sgim-d", "small"],
-        alternative="greater",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description="SGIM-D final error: large > small",
+    grow_sg = g.welch(
+        e["sgim-d", "large"], e["sgim-d", "small"], "greater", "SGIM-D final error: large > small"
     )
     inter = welch_contrast(
         [
@@ -752,7 +473,7 @@ def claim_c5(g: _Groups) -> Claim:
 
 
 def claim_c6(g: _Groups) -> Claim:
-    bench, opt, rng = g.bench, g.opt, g.rng
+    bench, opt = g.bench, g.opt
     if miss := g.missing(("sgim-d", "large"), ("sagg-riac", "large")):
         return _not_tested("C6", miss)
 
@@ -763,14 +484,11 @@ def claim_c6(g: _Groups) -> Claim:
             out.append(float(in_reachable(goals, bench).mean()) if len(goals) else 0.0)
         return out
 
-    t = welch(
+    t = g.welch(
         shares("sgim-d"),
         shares("sagg-riac"),
-        alternative="greater",
-        rng=rng,
-        n_boot=opt.n_boot,
-        description="share of self-generated goals in the reachable space: SGIM-D > "
-        "SAGG-RIAC (large)",
+        "greater",
+        "share of self-generated goals in the reachable space: SGIM-D > SAGG-RIAC (large)",
     )
     ok = t.significant(opt.alpha) and t.mean_a >= opt.c6_min_fraction > t.mean_b
     summary = (
@@ -787,13 +505,8 @@ def claim_c6(g: _Groups) -> Claim:
     )
 
 
-def demonstrations_used(run: RunRecord) -> int:
-    """Demonstrations a run received (its trace's ``demo_movement`` rows)."""
-    return int(len(run.trace["demo_movement"]))
-
-
 def claim_c7(g: _Groups) -> Claim:
-    opt, rng = g.opt, g.rng
+    opt = g.opt
     tests: list[Comparison] = []
     parts: list[str] = []
     numbers: dict[str, float | str] = {}
@@ -810,21 +523,17 @@ def claim_c7(g: _Groups) -> Claim:
         err_best = _errors(sgim[best])
         demos_best = float(np.mean([demonstrations_used(r) for r in sgim[best]]))
         margin = opt.c7_margin * float(np.mean(err_best))
-        t_d = one_sample(
+        t_d = g.one_sample(
             [demonstrations_used(r) for r in acts],
             0.5 * demos_best,
-            alternative="less",
-            rng=rng,
-            n_boot=opt.n_boot,
-            description=f"demonstrations: {ACTIVE} < half of {best}'s ({space})",
+            "less",
+            f"demonstrations: {ACTIVE} < half of {best}'s ({space})",
         )
-        t_e = welch(
+        t_e = g.welch(
             np.asarray(_errors(acts)) - margin,
             err_best,
-            alternative="less",
-            rng=rng,
-            n_boot=opt.n_boot,
-            description=f"final error: {ACTIVE} - margin {margin:.3g} < {best} ({space})",
+            "less",
+            f"final error: {ACTIVE} - margin {margin:.3g} < {best} ({space})",
         )
         tests += [t_d, t_e]
         parts.append(
@@ -841,40 +550,8 @@ def claim_c7(g: _Groups) -> Claim:
     return Claim("C7", CLAIMS["C7"], _verdict(ok), "; ".join(parts), tuple(tests), numbers)
 
 
-def specialist_regions(
-    run: RunRecord,
-) -> list[tuple[int, str, list[tuple[FloatArray, FloatArray]]]]:
-    """``(teacher index, name, boxes)`` of the specialists in a run's ``teacher`` table."""
-    out = []
-    for i, (name, table) in enumerate((run.config.get("teacher") or {}).items()):
-        if isinstance(table, dict) and table.get("region"):
-            boxes = [(np.asarray(lo, float), np.asarray(hi, float)) for lo, hi in table["region"]]
-            out.append((i, str(name), boxes))
-    return out
-
-
-def in_boxes(points: FloatArray, boxes: Sequence[tuple[FloatArray, FloatArray]]) -> np.ndarray:
-    p = np.atleast_2d(points)
-    if len(p) == 0:
-        return np.zeros(0, dtype=bool)
-    return np.any([np.all((p >= lo) & (p <= hi), axis=1) for lo, hi in boxes], axis=0)
-
-
-def request_shares(
-    run: RunRecord, teacher: int, boxes: Sequence[tuple[FloatArray, FloatArray]], after: int
-) -> float:
-    """Share of the run's requests after movement ``after`` with a goal in ``boxes`` that went to
-    ``teacher``; NaN when there is none."""
-    t = run.trace
-    req = np.asarray(t["demo_request"], dtype=float)
-    mask = (np.asarray(t["demo_movement"]) >= after) & in_boxes(req, boxes)
-    if not np.any(mask):
-        return math.nan
-    return float(np.mean(np.asarray(t["demo_teacher"])[mask] == teacher))
-
-
 def claim_c8(g: _Groups) -> Claim:
-    opt, rng = g.opt, g.rng
+    opt = g.opt
     space = "small" if len(g.get(ACTIVE, "small")) >= 2 else "large"
     runs = g.get(ACTIVE, space)
     if len(runs) < 2:
@@ -894,13 +571,11 @@ def claim_c8(g: _Groups) -> Claim:
             parts.append(f"{name}: {len(have)} runs with requests in its region")
             tests.append(None)
             continue
-        t = one_sample(
+        t = g.one_sample(
             have,
             opt.c8_share,
-            alternative="greater",
-            rng=rng,
-            n_boot=opt.n_boot,
-            description=f"share of requests in {name}'s region going to {name} > {opt.c8_share:g}",
+            "greater",
+            f"share of requests in {name}'s region going to {name} > {opt.c8_share:g}",
         )
         tests.append(t)
         parts.append(
@@ -954,18 +629,11 @@ def summarise_conditions(runs: Sequence[RunRecord]) -> list[ConditionSummary]:
 
 
 __all__ = [
+    "ACTIVE",
     "CLAIMS",
     "Claim",
     "ConditionSummary",
     "StatsOptions",
-    "Comparison",
-    "cell_counts",
-    "concentration_disc",
     "evaluate_claims",
-    "mean_ci",
-    "normalised_entropy",
-    "one_sample",
     "summarise_conditions",
-    "welch",
-    "welch_contrast",
 ]
