@@ -1,13 +1,26 @@
-"""Small shared types with no sgim dependencies: array aliases and the strategy codes."""
+"""Small shared types with no sgim dependencies: array aliases, the strategy codes and the
+learners' names."""
 
 from __future__ import annotations
 
 from enum import IntEnum
+from typing import Final
 
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["STRATEGY_NAMES", "FloatArray", "IntArray", "Strategy"]
+__all__ = [
+    "DEMOS_ONLY",
+    "GOAL_RANDOM",
+    "RANDOM",
+    "SAGG_RIAC",
+    "SGIM_ACTS",
+    "SGIM_D",
+    "STRATEGY_NAMES",
+    "FloatArray",
+    "IntArray",
+    "Strategy",
+]
 
 #: float64 arrays (actions, outcomes, goals, competences)
 FloatArray = NDArray[np.float64]
@@ -28,3 +41,15 @@ class Strategy(IntEnum):
 
 #: display names, by code
 STRATEGY_NAMES: dict[int, str] = {int(s): s.name.lower() for s in Strategy}
+
+
+# The learners' names: the keys of ``sgim.learners.LEARNERS``, the ``learner`` of a run's
+# configuration, and what sweeps, claims and figures pick runs by. Here, below every module that
+# names a learner (the registry, the teachers, the sweep, the analysis), so none imports another
+# layer for a string.
+RANDOM: Final = "random"
+GOAL_RANDOM: Final = "goal-random"
+SAGG_RIAC: Final = "sagg-riac"
+SGIM_D: Final = "sgim-d"
+DEMOS_ONLY: Final = "demos-only"
+SGIM_ACTS: Final = "sgim-acts"

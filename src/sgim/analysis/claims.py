@@ -78,7 +78,7 @@ from sgim.analysis.statistics import (
 )
 from sgim.sets.data import BenchmarkSet, TeachingSet
 from sgim.sweep.records import RunRecord, group_runs
-from sgim.types import FloatArray
+from sgim.types import DEMOS_ONLY, GOAL_RANDOM, RANDOM, SAGG_RIAC, SGIM_ACTS, SGIM_D, FloatArray
 
 Verdict = Literal["held", "not held", "not tested"]
 
@@ -100,7 +100,7 @@ CLAIMS: dict[str, str] = {
 }
 
 #: the active learner's label in a sweep (``sgim reproduce --preset teachers``)
-ACTIVE = "sgim-acts"
+ACTIVE = SGIM_ACTS
 
 
 @dataclass(frozen=True)
@@ -233,10 +233,10 @@ def _verdict(ok: bool) -> Verdict:
 
 def claim_c1(g: _Groups) -> Claim:
     bench, opt = g.bench, g.opt
-    space = "small" if len(g.get("random", "small")) >= 2 else "large"
-    if miss := g.missing(("random", space)):
+    space = "small" if len(g.get(RANDOM, "small")) >= 2 else "large"
+    if miss := g.missing((RANDOM, space)):
         return _not_tested("C1", miss)
-    runs = g.get("random", space)
+    runs = g.get(RANDOM, space)
     outcomes = [np.asarray(r.trace["outcomes"]) for r in runs]
     peak, radius, uniform = concentration_disc(np.concatenate(outcomes), bench, opt.area_fraction)
     shares = [share_within(y, peak, radius) for y in outcomes]
@@ -274,9 +274,9 @@ def claim_c1(g: _Groups) -> Claim:
 
 def claim_c2(g: _Groups) -> Claim:
     bench, opt = g.bench, g.opt
-    if miss := g.missing(("random", "small"), ("sagg-riac", "small")):
+    if miss := g.missing((RANDOM, "small"), (SAGG_RIAC, "small")):
         return _not_tested("C2", miss)
-    rnd, sr = g.get("random", "small"), g.get("sagg-riac", "small")
+    rnd, sr = g.get(RANDOM, "small"), g.get(SAGG_RIAC, "small")
     cov = g.welch(
         [r.final_coverage for r in sr],
         [r.final_coverage for r in rnd],
@@ -302,21 +302,21 @@ def claim_c2(g: _Groups) -> Claim:
 
 def claim_c3(g: _Groups) -> Claim:
     bench, opt = g.bench, g.opt
-    if miss := g.missing(("random", "small"), ("sagg-riac", "small"), ("sgim-d", "small")):
+    if miss := g.missing((RANDOM, "small"), (SAGG_RIAC, "small"), (SGIM_D, "small")):
         return _not_tested("C3", miss)
     if g.teaching is not None:
         candidates = np.asarray(g.teaching.outcomes, dtype=float)
         default_radius = g.teaching.cell_half_diagonal
     else:
-        taught = [r for (lr, _), rs in g.by.items() if lr in ("sgim-d", "demos-only") for r in rs]
+        taught = [r for (lr, _), rs in g.by.items() if lr in (SGIM_D, DEMOS_ONLY) for r in rs]
         candidates = demonstration_outcomes(taught)
         default_radius = float(np.max(bench.grid.box.size / np.asarray(bench.grid.shape)))
     if len(candidates) == 0:
         return Claim("C3", CLAIMS["C3"], "not tested", "no demonstrations in the teaching runs")
-    held_out = [r for (lr, ts), rs in g.by.items() if lr == "random" and ts != "small" for r in rs]
+    held_out = [r for (lr, ts), rs in g.by.items() if lr == RANDOM and ts != "small" for r in rs]
     circular = not held_out
     reference = np.concatenate(
-        [np.asarray(r.trace["outcomes"]) for r in (held_out or g.get("random", "small"))]
+        [np.asarray(r.trace["outcomes"]) for r in (held_out or g.get(RANDOM, "small"))]
     )
     radius = opt.c3_radius or default_radius
     density = [share_within(reference, c, radius) for c in candidates]
@@ -333,16 +333,16 @@ def claim_c3(g: _Groups) -> Claim:
     def reached(learner: str) -> float:
         return float(np.mean([h > 0 for h in hits(learner)]))
 
-    sg = hits("sgim-d")
+    sg = hits(SGIM_D)
     t_r = g.welch(
         sg,
-        hits("random"),
+        hits(RANDOM),
         "greater",
         "share of outcomes in the isolated region: SGIM-D > random (small)",
     )
     t_s = g.welch(
         sg,
-        hits("sagg-riac"),
+        hits(SAGG_RIAC),
         "greater",
         "share of outcomes in the isolated region: SGIM-D > SAGG-RIAC (small)",
     )
@@ -377,15 +377,15 @@ def _errors(runs: list[RunRecord]) -> list[float]:
 
 def claim_c4(g: _Groups) -> Claim:
     opt = g.opt
-    if miss := g.missing(("sgim-d", "small"), ("sagg-riac", "small"), ("demos-only", "small")):
+    if miss := g.missing((SGIM_D, "small"), (SAGG_RIAC, "small"), (DEMOS_ONLY, "small")):
         return _not_tested("C4", miss)
-    sg = _errors(g.get("sgim-d", "small"))
+    sg = _errors(g.get(SGIM_D, "small"))
     t1 = g.welch(
-        sg, _errors(g.get("sagg-riac", "small")), "less", "final error: SGIM-D < SAGG-RIAC (small)"
+        sg, _errors(g.get(SAGG_RIAC, "small")), "less", "final error: SGIM-D < SAGG-RIAC (small)"
     )
     t2 = g.welch(
         sg,
-        _errors(g.get("demos-only", "small")),
+        _errors(g.get(DEMOS_ONLY, "small")),
         "less",
         "final error: SGIM-D < demonstrations-only (small)",
     )
@@ -405,12 +405,12 @@ def claim_l1(g: _Groups) -> Claim:
     tests: list[Comparison] = []
     parts = []
     for space in ("small", "large"):
-        rnd_space = space if g.get("random", space) else "small"
-        need = (("sagg-riac", space), ("goal-random", space), ("random", rnd_space))
+        rnd_space = space if g.get(RANDOM, space) else "small"
+        need = ((SAGG_RIAC, space), (GOAL_RANDOM, space), (RANDOM, rnd_space))
         if g.missing(*need):
             continue
-        sr, gr = _errors(g.get("sagg-riac", space)), _errors(g.get("goal-random", space))
-        rnd = _errors(g.get("random", rnd_space))
+        sr, gr = _errors(g.get(SAGG_RIAC, space)), _errors(g.get(GOAL_RANDOM, space))
+        rnd = _errors(g.get(RANDOM, rnd_space))
         for a, b, what in ((sr, gr, "SAGG-RIAC < goal-random"), (gr, rnd, "goal-random < random")):
             tests.append(g.welch(a, b, "less", f"final error: {what} ({space})"))
         t1, t2 = tests[-2], tests[-1]
@@ -419,7 +419,7 @@ def claim_l1(g: _Groups) -> Claim:
             f"random {_fmt(t2.mean_b)} ({_p(t2)})"
         )
     if not tests:
-        need_small = (("sagg-riac", "small"), ("goal-random", "small"), ("random", "small"))
+        need_small = ((SAGG_RIAC, "small"), (GOAL_RANDOM, "small"), (RANDOM, "small"))
         return _not_tested("L1", g.missing(*need_small))
     ok = all(t.significant(opt.alpha) for t in tests)
     return Claim("L1", CLAIMS["L1"], _verdict(ok), "; ".join(parts), tuple(tests))
@@ -427,25 +427,25 @@ def claim_l1(g: _Groups) -> Claim:
 
 def claim_c5(g: _Groups) -> Claim:
     opt, rng = g.opt, g.rng
-    needs = [(lr, ts) for lr in ("sagg-riac", "sgim-d") for ts in ("small", "large")]
+    needs = [(lr, ts) for lr in (SAGG_RIAC, SGIM_D) for ts in ("small", "large")]
     if miss := g.missing(*needs):
         return _not_tested("C5", miss)
     e = {k: _errors(g.get(*k)) for k in needs}
     grow_sr = g.welch(
-        e["sagg-riac", "large"],
-        e["sagg-riac", "small"],
+        e[SAGG_RIAC, "large"],
+        e[SAGG_RIAC, "small"],
         "greater",
         "SAGG-RIAC final error: large > small",
     )
     grow_sg = g.welch(
-        e["sgim-d", "large"], e["sgim-d", "small"], "greater", "SGIM-D final error: large > small"
+        e[SGIM_D, "large"], e[SGIM_D, "small"], "greater", "SGIM-D final error: large > small"
     )
     inter = welch_contrast(
         [
-            e["sagg-riac", "large"],
-            e["sgim-d", "large"],
-            e["sagg-riac", "small"],
-            e["sgim-d", "small"],
+            e[SAGG_RIAC, "large"],
+            e[SGIM_D, "large"],
+            e[SAGG_RIAC, "small"],
+            e[SGIM_D, "small"],
         ],
         [1.0, -1.0, -1.0, 1.0],
         alternative="greater",
@@ -455,8 +455,8 @@ def claim_c5(g: _Groups) -> Claim:
     )
     tests = (grow_sr, grow_sg, inter)
     ok = all(t.significant(opt.alpha) for t in tests)
-    adv_s = float(np.mean(e["sagg-riac", "small"]) - np.mean(e["sgim-d", "small"]))
-    adv_l = float(np.mean(e["sagg-riac", "large"]) - np.mean(e["sgim-d", "large"]))
+    adv_s = float(np.mean(e[SAGG_RIAC, "small"]) - np.mean(e[SGIM_D, "small"]))
+    adv_l = float(np.mean(e[SAGG_RIAC, "large"]) - np.mean(e[SGIM_D, "large"]))
     summary = (
         f"SAGG-RIAC {_fmt(grow_sr.mean_b)} -> {_fmt(grow_sr.mean_a)} ({_p(grow_sr)}), "
         f"SGIM-D {_fmt(grow_sg.mean_b)} -> {_fmt(grow_sg.mean_a)} ({_p(grow_sg)}); "
@@ -474,7 +474,7 @@ def claim_c5(g: _Groups) -> Claim:
 
 def claim_c6(g: _Groups) -> Claim:
     bench, opt = g.bench, g.opt
-    if miss := g.missing(("sgim-d", "large"), ("sagg-riac", "large")):
+    if miss := g.missing((SGIM_D, "large"), (SAGG_RIAC, "large")):
         return _not_tested("C6", miss)
 
     def shares(learner: str) -> list[float]:
@@ -485,8 +485,8 @@ def claim_c6(g: _Groups) -> Claim:
         return out
 
     t = g.welch(
-        shares("sgim-d"),
-        shares("sagg-riac"),
+        shares(SGIM_D),
+        shares(SAGG_RIAC),
         "greater",
         "share of self-generated goals in the reachable space: SGIM-D > SAGG-RIAC (large)",
     )
@@ -515,7 +515,7 @@ def claim_c7(g: _Groups) -> Claim:
         sgim = {
             lr: rs
             for (lr, ts), rs in g.by.items()
-            if ts == space and len(rs) >= 2 and rs[0].learner == "sgim-d"
+            if ts == space and len(rs) >= 2 and rs[0].learner == SGIM_D
         }
         if len(acts) < 2 or not sgim:
             continue

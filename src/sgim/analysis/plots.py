@@ -28,6 +28,7 @@ from numpy.typing import NDArray
 from sgim.analysis.statistics import mean_ci
 from sgim.sets.data import BenchmarkSet, TeachingSet
 from sgim.spaces import Box, FloatArray
+from sgim.types import DEMOS_ONLY, GOAL_RANDOM, RANDOM, SAGG_RIAC, SGIM_ACTS, SGIM_D
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -35,22 +36,22 @@ if TYPE_CHECKING:
 
 #: display names and colours of the learners
 LABELS = {
-    "random": "random",
-    "goal-random": "random goals",
-    "sagg-riac": "SAGG-RIAC",
-    "sgim-d": "SGIM-D",
-    "demos-only": "demonstrations only",
-    "sgim-acts": "SGIM-ACTS",
+    RANDOM: "random",
+    GOAL_RANDOM: "random goals",
+    SAGG_RIAC: "SAGG-RIAC",
+    SGIM_D: "SGIM-D",
+    DEMOS_ONLY: "demonstrations only",
+    SGIM_ACTS: "SGIM-ACTS",
     "sgim-d-A": "SGIM-D (specialist A)",
     "sgim-d-B": "SGIM-D (specialist B, noisy)",
 }
 COLOURS = {
-    "random": "tab:gray",
-    "goal-random": "tab:orange",
-    "sagg-riac": "tab:blue",
-    "sgim-d": "tab:red",
-    "demos-only": "tab:green",
-    "sgim-acts": "tab:purple",
+    RANDOM: "tab:gray",
+    GOAL_RANDOM: "tab:orange",
+    SAGG_RIAC: "tab:blue",
+    SGIM_D: "tab:red",
+    DEMOS_ONLY: "tab:green",
+    SGIM_ACTS: "tab:purple",
     "sgim-d-A": "tab:olive",
     "sgim-d-B": "tab:brown",
 }

@@ -62,7 +62,7 @@ from sgim.sweep.records import (
     read_sweep_file,
 )
 from sgim.teaching.teachers import TEACHING_LEARNERS
-from sgim.types import STRATEGY_NAMES
+from sgim.types import RANDOM, SAGG_RIAC, SGIM_D, STRATEGY_NAMES
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -256,7 +256,7 @@ def f1_data(runs: Sequence[RunRecord]) -> dict[str, np.ndarray]:
     the small task space (the large one if there is no small run)."""
     groups = group_runs(runs)
     out = {}
-    for learner in ("random", "sagg-riac", "sgim-d"):
+    for learner in (RANDOM, SAGG_RIAC, SGIM_D):
         rs = groups.get((learner, "small")) or groups.get((learner, "large")) or []
         if rs:
             out[learner] = np.asarray(min(rs, key=lambda r: r.seed_index).trace["outcomes"])
@@ -287,7 +287,7 @@ def f3_data(
     groups = group_runs(runs)
     goals: dict[str, list[np.ndarray]] = {}
     outside: dict[str, list[float]] = {}
-    for learner in ("sagg-riac", "sgim-d"):
+    for learner in (SAGG_RIAC, SGIM_D):
         rs = sorted(groups.get((learner, "large"), []), key=lambda r: r.seed_index)[:max_runs]
         if rs:
             goals[learner] = [self_generated_goals(r.trace) for r in rs]
@@ -358,7 +358,7 @@ def f5_data(
         shares[name] = {k: mean[j] for j, k in enumerate(labels) if j == 0 or mean[j].any()}
     curves: dict[str, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
     for (label, ts), rs in sorted(groups.items()):
-        if ts != space or not (label == ACTIVE or rs[0].learner in ("sgim-d", "sagg-riac")):
+        if ts != space or not (label == ACTIVE or rs[0].learner in (SGIM_D, SAGG_RIAC)):
             continue
         t = min(len(r.evaluations["movement"]) for r in rs)
         mv = rs[0].evaluations["movement"][:t]
@@ -391,7 +391,7 @@ def make_figures(
     f5 = f5_data(runs)
     if f5 is not None:
         figs["F5"] = plots.plot_active_figure(f5)
-    reach = [np.asarray(r.trace["outcomes"]) for r in runs if r.learner == "random"]
+    reach = [np.asarray(r.trace["outcomes"]) for r in runs if r.learner == RANDOM]
     from matplotlib.figure import Figure
 
     figs["F4"] = Figure(figsize=(6.5, 4.8), layout="constrained")

@@ -61,6 +61,7 @@ from sgim.learners.base import Learner, Proposal, rng_state, set_rng_state
 from sgim.provenance import git_revision, versions
 from sgim.sets.data import BenchmarkSet, default_benchmark
 from sgim.spaces import Box, FloatArray
+from sgim.types import SAGG_RIAC
 
 CONFIG_FILE = "config.json"
 EVALUATION_FILE = "evaluation.csv"
@@ -83,7 +84,7 @@ class RunConfig:
 
     env: str = "arm"
     env_params: dict[str, Any] = field(default_factory=dict)
-    learner: str = "sagg-riac"
+    learner: str = SAGG_RIAC
     learner_params: dict[str, Any] = field(default_factory=dict)
     #: teacher options for learners that take demonstrations (see ``sgim.teaching.teachers``)
     teacher: dict[str, Any] = field(default_factory=dict)

@@ -13,6 +13,7 @@ from sgim.interest import GoalMode
 from sgim.learners.base import Proposal, attempt_competences, codes, remember
 from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
 from sgim.spaces import FloatArray
+from sgim.types import GOAL_RANDOM
 
 __all__ = ["GoalRandom", "GoalRandomParams"]
 
@@ -23,7 +24,7 @@ GoalRandomParams = SaggRiacParams
 class GoalRandom(SaggRiac):
     """Random goals, SAGG-RIAC's low level; the interest model stays empty."""
 
-    name = "goal-random"
+    name = GOAL_RANDOM
 
     def ask(self, n_max: int = 1) -> Proposal:
         goal = self.task_space.sample(self.rng)

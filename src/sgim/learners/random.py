@@ -23,6 +23,7 @@ from sgim.learners.base import (
 )
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
+from sgim.types import RANDOM
 
 
 @dataclass(frozen=True)
@@ -34,7 +35,7 @@ class RandomParams:
 class RandomBabbling:
     """Proposes ``n_max`` independent uniform actions per ``ask``; learns only a memory."""
 
-    name = "random"
+    name = RANDOM
 
     def __init__(
         self,

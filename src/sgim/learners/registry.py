@@ -10,6 +10,7 @@ from sgim.learners.base import Learner, LearnerContext, LearnerFactory
 from sgim.learners.goal_random import GoalRandom
 from sgim.learners.random import RandomBabbling, RandomParams
 from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
+from sgim.types import GOAL_RANDOM, RANDOM, SAGG_RIAC
 
 __all__ = ["LEARNERS", "LearnerFactory", "make_learner"]
 
@@ -45,9 +46,9 @@ def _goal_random(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
 
 #: learner name -> factory
 LEARNERS: dict[str, LearnerFactory] = {
-    "random": _random,
-    "goal-random": _goal_random,
-    "sagg-riac": _sagg_riac,
+    RANDOM: _random,
+    GOAL_RANDOM: _goal_random,
+    SAGG_RIAC: _sagg_riac,
     **sgim_d.FACTORIES,
     **sgim_acts.FACTORIES,
 }

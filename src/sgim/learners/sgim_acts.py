@@ -70,6 +70,7 @@ from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
 from sgim.learners.sgim_d import imitation_variations
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
+from sgim.types import SGIM_ACTS
 
 if TYPE_CHECKING:
     from sgim.teaching.teachers import Teacher
@@ -167,7 +168,7 @@ def leaf_index(goals: FloatArray, low: FloatArray, high: FloatArray, space: Box)
 class SgimActs:
     """The active learner of the module docstring."""
 
-    name = "sgim-acts"
+    name = SGIM_ACTS
 
     def __init__(
         self,
@@ -530,5 +531,5 @@ def _sgim_acts(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
     )
 
 
-#: learner name -> factory (registered lazily by ``sgim.learners.make_learner``)
-FACTORIES: dict[str, LearnerFactory] = {"sgim-acts": _sgim_acts}
+#: learner name -> factory (``sgim.learners.registry``)
+FACTORIES: dict[str, LearnerFactory] = {SGIM_ACTS: _sgim_acts}

@@ -57,6 +57,7 @@ from sgim.learners.base import (
 from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
+from sgim.types import DEMOS_ONLY, SGIM_D
 
 if TYPE_CHECKING:
     from sgim.teaching.teachers import Teacher
@@ -247,7 +248,7 @@ class Tutoring:
 class SgimD:
     """SGIM-D: SAGG-RIAC bootstrapped by demonstrations (module docstring)."""
 
-    name = "sgim-d"
+    name = SGIM_D
 
     def __init__(
         self,
@@ -340,7 +341,7 @@ class SgimD:
 class DemosOnly:
     """Learning from demonstrations and their variations only (paper §5.5; module docstring)."""
 
-    name = "demos-only"
+    name = DEMOS_ONLY
 
     def __init__(
         self,
@@ -447,6 +448,6 @@ def _demos_only(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
 
 #: learner name -> factory ``(LearnerContext, params) -> Learner`` (``sgim.learners.registry``)
 FACTORIES: dict[str, LearnerFactory] = {
-    "sgim-d": _sgim_d,
-    "demos-only": _demos_only,
+    SGIM_D: _sgim_d,
+    DEMOS_ONLY: _demos_only,
 }

@@ -45,6 +45,7 @@ from sgim.sets.data import (
     build_teaching,
 )
 from sgim.spaces import FloatArray
+from sgim.types import RANDOM, SAGG_RIAC
 
 
 @dataclass(frozen=True, eq=False)
@@ -183,7 +184,7 @@ def pool_reachable(
             raise ValueError(f"{name} must be >= 0, got {v}")
     if workers < 1:
         raise ValueError(f"workers must be >= 1, got {workers}")
-    jobs = ["random"] * random_runs + ["sagg-riac"] * sagg_runs
+    jobs = [RANDOM] * random_runs + [SAGG_RIAC] * sagg_runs
     seeds = children(seed, len(jobs) + 1)
     env = make_env(env_name, **params)
     results: list[tuple[FloatArray, FloatArray, NDArray[np.bool_], float]] = []

@@ -31,11 +31,12 @@ from sgim.teaching.teachers import (  # teaching learners' teacher.period is the
     ACTIVE_LEARNERS,
     TEACHING_LEARNERS,
 )
+from sgim.types import DEMOS_ONLY, GOAL_RANDOM, RANDOM, SAGG_RIAC, SGIM_ACTS, SGIM_D
 
 #: the paper's four algorithms (algorithms §8) and the goal-random ablation, in figure order
-ALL_LEARNERS: tuple[str, ...] = ("random", "goal-random", "sagg-riac", "sgim-d", "demos-only")
+ALL_LEARNERS: tuple[str, ...] = (RANDOM, GOAL_RANDOM, SAGG_RIAC, SGIM_D, DEMOS_ONLY)
 #: learners that generate goals and so take SAGG-RIAC's low-level parameters
-GOAL_LEARNERS: frozenset[str] = frozenset({"goal-random", "sagg-riac", "sgim-d", "sgim-acts"})
+GOAL_LEARNERS: frozenset[str] = frozenset({GOAL_RANDOM, SAGG_RIAC, SGIM_D, SGIM_ACTS})
 TASK_SPACES: tuple[str, ...] = ("small", "large")
 
 
@@ -244,15 +245,15 @@ def teachers_preset(env: str) -> Preset:
     return Preset(
         name=f"teachers-{env}" if env != "rare" else "teachers",
         env=env,
-        learners=("sagg-riac", "sgim-d", "sgim-d-A", "sgim-d-B", "sgim-acts"),
+        learners=(SAGG_RIAC, SGIM_D, "sgim-d-A", "sgim-d-B", SGIM_ACTS),
         seeds=10,
         movements=5000,
         eval_every=250,
         demo_every=150,
         variants={
-            "sgim-d-A": {"learner": "sgim-d", "teacher": dict(ts["A"])},
-            "sgim-d-B": {"learner": "sgim-d", "teacher": dict(ts["B"])},
-            "sgim-acts": {"learner": "sgim-acts", "teacher": ts},
+            "sgim-d-A": {"learner": SGIM_D, "teacher": dict(ts["A"])},
+            "sgim-d-B": {"learner": SGIM_D, "teacher": dict(ts["B"])},
+            SGIM_ACTS: {"learner": SGIM_ACTS, "teacher": ts},
         },
     )
 

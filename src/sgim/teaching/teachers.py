@@ -53,6 +53,7 @@ from sgim.learners.base import Demonstration, rng_state, set_rng_state
 from sgim.memory import Memory
 from sgim.sets.data import TEACHING_GRID, TeachingSet, default_teaching
 from sgim.spaces import Box, FloatArray
+from sgim.types import DEMOS_ONLY, SGIM_ACTS, SGIM_D
 
 __all__ = [
     "ACTIVE_LEARNERS",
@@ -69,9 +70,9 @@ __all__ = [
 ]
 
 #: learners interrupted by one teacher on its schedule (``teacher.period``)
-TEACHING_LEARNERS: frozenset[str] = frozenset({"sgim-d", "demos-only"})
+TEACHING_LEARNERS: frozenset[str] = frozenset({SGIM_D, DEMOS_ONLY})
 #: learners that ask named teachers when they choose (``make_teachers``)
-ACTIVE_LEARNERS: frozenset[str] = frozenset({"sgim-acts"})
+ACTIVE_LEARNERS: frozenset[str] = frozenset({SGIM_ACTS})
 
 Choice = Literal["unreached", "random", "cycle"]
 
