@@ -105,6 +105,8 @@ ACTIVE = SGIM_ACTS
 
 @dataclass(frozen=True)
 class StatsOptions:
+    """The significance level, the bootstrap size and the claims' thresholds."""
+
     alpha: float = 0.05
     n_boot: int = 5000
     #: C1: the disc around the peak covers this fraction of the reachable area
