@@ -22,6 +22,17 @@ LAYERS: list[set[str]] = [
     {"sgim.cli"},
 ]
 
+#: inside ``sweep`` and ``analysis``, the sibling modules each one may import (its job's inputs)
+SIBLINGS: dict[str, set[str]] = {
+    "sgim.sweep.records": set(),
+    "sgim.sweep.executors": set(),
+    "sgim.sweep.preset": {"sgim.sweep.records"},
+    "sgim.sweep.runner": {"sgim.sweep.records", "sgim.sweep.preset", "sgim.sweep.executors"},
+    "sgim.analysis.statistics": set(),
+    "sgim.analysis.measures": set(),
+    "sgim.analysis.claims": {"sgim.analysis.statistics", "sgim.analysis.measures"},
+}
+
 
 def _module_name(path: Path) -> str:
     parts = ["sgim", *path.relative_to(ROOT).with_suffix("").parts]
@@ -87,6 +98,17 @@ def test_no_import_runs_back_up_a_layer() -> None:
         f"{m} -> {t}" for m, targets in _graph().items() for t in targets if _layer(t) > _layer(m)
     ]
     assert not upward, upward
+
+
+def test_sweep_and_analysis_modules_import_only_their_inputs() -> None:
+    graph = _graph()
+    extra = {}
+    for module, allowed in SIBLINGS.items():
+        package = module.rsplit(".", 1)[0]
+        siblings = {t for t in graph[module] if t.startswith(package + ".")}
+        if siblings - allowed:
+            extra[module] = sorted(siblings - allowed)
+    assert not extra, extra
 
 
 def test_the_learner_registry_is_complete_at_import() -> None:
