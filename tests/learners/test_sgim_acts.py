@@ -294,11 +294,13 @@ def test_state_version_is_checked() -> None:
 
 
 def test_teachers_preset_conditions() -> None:
+    assert PRESETS["teachers-rare"].env == "rare"
+    assert PRESETS["teachers-fishing"].env == "fishing"
     p = PRESETS["teachers"]
-    assert p.env == "rare" and p.seeds == 10 and p.movements == 5000
+    assert p.env == "rare-hidden" and p.seeds == 10 and p.movements == 5000
     cfg = {c.condition: c.config for c in p.replace(seeds=1).run_specs()}
     a = cfg["sgim-d-A-small"]
-    assert a.learner == "sgim-d" and a.teacher["region"] == [[[-1e9, -1e9], [0.33, 1e9]]]
+    assert a.learner == "sgim-d" and a.teacher["region"] == [[[-1e9, -1e9], [0.35, 1e9]]]
     assert a.teacher["period"] == 150
     acts = cfg["sgim-acts-large"]
     assert list(acts.teacher) == ["A", "B", "C"] and acts.teacher["B"]["noise_sd"] == 0.1

@@ -251,15 +251,15 @@ def test_teacher_params_through_the_run_config() -> None:
 
 
 # ----------------------------------------------------------------------------- learning
-def _compare(movements: int, seeds: range) -> dict[str, np.ndarray]:
+def _compare(movements: int, seeds: range, env_name: str = "rare") -> dict[str, np.ndarray]:
     """Final mean benchmark error and coverage of the rare region, per learner and seed."""
-    env = make_env("rare")
+    env = make_env(env_name)
     bench = default_benchmark(env)
     rare = env.rare_outcomes.scaled(1.2).contains(bench.goals)  # type: ignore[attr-defined]
     out: dict[str, list[tuple[float, float]]] = {"sagg-riac": [], "sgim-d": []}
     for name in out:
         for seed in seeds:
-            learner, _ = _learner(name, seed)
+            learner, _ = _learner(name, seed, env_name=env_name)
             _drive(learner, env, movements, seed=1000 + seed)
             err, _ = benchmark_errors(learner, env, bench.goals, np.random.default_rng(seed))
             cells = bench.cells[rare]
@@ -287,3 +287,14 @@ def test_sgim_d_beats_sagg_riac_on_the_rare_region() -> None:
     assert sgim[0] < 1.25 * sagg[0]
     assert sgim[1] > sagg[1] + 0.1
     assert np.sum(r["sgim-d"][:, 1] > r["sagg-riac"][:, 1]) >= 4  # paired by seed
+
+
+def test_sgim_d_finds_the_hidden_square_that_sagg_riac_misses() -> None:
+    """``rare-hidden``, 1500 movements, 3 seeds (measured: SAGG-RIAC error 0.095, coverage of the
+    hidden square's cells 0 in every seed; SGIM-D 0.039 / 0.64): the setting of the teachers
+    preset, where a demonstration is the only way in."""
+    r = _compare(1500, range(3), "rare-hidden")
+    sagg, sgim = r["sagg-riac"], r["sgim-d"]
+    assert np.all(sagg[:, 1] == 0.0)
+    assert np.all(sgim[:, 1] > 0.3)
+    assert sgim[:, 0].mean() < 0.6 * sagg[:, 0].mean()

@@ -298,5 +298,3 @@ def main() -> None:
             soft_wrap=True,
         )
         sys.exit(1)
-
-

@@ -18,7 +18,7 @@ __all__ = [
 ]
 
 #: names accepted by ``make_env`` (``arm`` is the 7-joint preset)
-ENV_NAMES = ("arm", *ARM_PRESETS, "fishing", "rare")
+ENV_NAMES = ("arm", *ARM_PRESETS, "fishing", "rare", "rare-hidden")
 
 
 def make_env(name: str, **params: Any) -> Environment:
@@ -30,10 +30,10 @@ def make_env(name: str, **params: Any) -> Environment:
         from sgim.envs.fishing import FishingRod
 
         return _construct(FishingRod, name, {}, params)
-    if name == "rare":
-        from sgim.envs.rare import RareRegion
+    if name in ("rare", "rare-hidden"):
+        from sgim.envs.rare import RARE_PRESETS, RareRegion
 
-        return _construct(RareRegion, name, {}, params)
+        return _construct(RareRegion, name, dict(RARE_PRESETS[name]), params)
     if name == "arm":
         return _construct(PlanarArm, name, dict(ARM_PRESETS["arm7"]), params)
     if name in ARM_PRESETS:

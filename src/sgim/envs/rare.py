@@ -4,8 +4,10 @@ It reproduces in a few microseconds per movement the feature of the fishing expe
 SGIM-D is about (paper §5.5: an isolated region "corresponds to a tiny subspace in the parameters
 space"). Actions ``a ∈ A = [-1, 1]^n`` (``n = dims``, default 5); outcome ``y ∈ R^2``:
 
-- **rare box** ``R``: the first ``rare_dims`` coordinates all in ``[1 - rare_side, 1]``
-  (probability ``(rare_side / 2)^rare_dims`` under uniform babbling: ``4.2e-4`` by default). There
+- **rare box** ``R``: the first ``rare_dims`` coordinates ``a_i`` with ``s_i a_i`` all in
+  ``[1 - rare_side, 1]``, ``s = rare_signs`` (default all ``+1``: the corner where every
+  coordinate is near 1), probability ``(rare_side / 2)^rare_dims`` under uniform babbling
+  (``4.2e-4`` by default). There
 
       y = rare_centre + rare_half * (a_{r}, a_{r+1})          (r = rare_dims)
 
@@ -19,6 +21,12 @@ space"). Actions ``a ∈ A = [-1, 1]^n`` (``n = dims``, default 5); outcome ``y 
   the rest posture ``a = 0``.
 
 Gaussian noise of standard deviation ``noise`` is added to each outcome coordinate.
+
+With the default signs the rare corner lies where the main region's first outcome coordinate is
+largest (all ``a_i`` near 1), so a learner that pushes toward that edge stumbles into it; the
+preset ``rare-hidden`` (``RARE_PRESETS``: ``dims = 6``, ``rare_dims = 4``, signs
+``(+1, +1, -1, -1)``) puts it at a corner that no extreme of the main map points to
+(``docs/sgim_acts.md``), the setting where a teacher is worth asking.
 ``sample_reachable`` draws actions covering both regions (an oracle for building the sets).
 """
 
@@ -34,6 +42,11 @@ from sgim.envs.base import Outcomes, Status, check_actions
 from sgim.spaces import Box, FloatArray
 
 RARE_CENTRE = (-0.55, -0.35)
+#: named settings of :class:`RareRegion` (``make_env`` names)
+RARE_PRESETS: dict[str, dict[str, object]] = {
+    "rare": {},
+    "rare-hidden": {"dims": 6, "rare_dims": 4, "rare_signs": (1, 1, -1, -1)},
+}
 
 
 @dataclass
@@ -45,8 +58,11 @@ class RareRegion:
     rare_side: float = 0.15
     rare_half: float = 0.15
     noise: float = 0.01
+    #: the corner of the rare box, ``+1`` or ``-1`` per rare coordinate (``None``: all ``+1``)
+    rare_signs: tuple[int, ...] | None = None
     name: str = "rare"
     _w: FloatArray = field(init=False, repr=False)
+    _signs: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         if int(self.dims) != self.dims or int(self.rare_dims) != self.rare_dims:
@@ -65,6 +81,19 @@ class RareRegion:
             raise ValueError(f"rare_half must be in (0, 0.2], got {self.rare_half}")
         if not self.noise >= 0.0:
             raise ValueError(f"noise must be >= 0, got {self.noise}")
+        signs = (1,) * self.rare_dims if self.rare_signs is None else self.rare_signs
+        try:
+            ok = len(signs) == self.rare_dims and all(
+                not isinstance(v, bool) and v in (1, -1) for v in signs
+            )
+        except TypeError:
+            ok = False
+        if not ok:
+            raise ValueError(
+                f"rare_signs must be {self.rare_dims} values, each 1 or -1, got {self.rare_signs!r}"
+            )
+        self.rare_signs = tuple(int(v) for v in signs)
+        self._signs = np.asarray(self.rare_signs, dtype=float)
         sign = np.where(np.arange(self.dims) % 2 == 0, 1.0, -1.0)
         self._w = np.stack([np.ones(self.dims), sign]) / np.sqrt(self.dims)
 
@@ -83,9 +112,11 @@ class RareRegion:
     @property
     def rare_box(self) -> Box:
         """The region of ``A`` that maps to the isolated outcome square."""
-        low = -np.ones(self.dims)
-        low[: self.rare_dims] = 1.0 - self.rare_side
-        return Box(low, np.ones(self.dims))
+        low, high = -np.ones(self.dims), np.ones(self.dims)
+        r, s = self.rare_dims, self._signs
+        low[:r] = np.where(s > 0, 1.0 - self.rare_side, -1.0)
+        high[:r] = np.where(s > 0, 1.0, self.rare_side - 1.0)
+        return Box(low, high)
 
     @property
     def rare_outcomes(self) -> Box:
@@ -95,7 +126,7 @@ class RareRegion:
 
     def in_rare(self, actions: ArrayLike) -> NDArray[np.bool_]:
         a = np.atleast_2d(np.asarray(actions, dtype=float))
-        return np.all(a[:, : self.rare_dims] >= 1.0 - self.rare_side, axis=1)
+        return np.all(a[:, : self.rare_dims] * self._signs >= 1.0 - self.rare_side, axis=1)
 
     def forward(self, actions: ArrayLike) -> FloatArray:
         """Noise-free outcomes of ``(B, dims)`` actions."""
@@ -126,4 +157,5 @@ class RareRegion:
             "rare_side": self.rare_side,
             "rare_half": self.rare_half,
             "noise": self.noise,
+            "rare_signs": list(self.rare_signs or ()),
         }

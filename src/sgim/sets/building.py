@@ -360,5 +360,3 @@ def write_sets(out: str | Path, built: BuiltSets, *, actions: bool = True) -> li
     atomic_savez(d / REACHABLE_FILE, arrays)
     atomic_write_json(d / PROVENANCE_FILE, built.provenance)
     return [d / f for f in (BENCHMARK_FILE, TEACHING_FILE, REACHABLE_FILE, PROVENANCE_FILE)]
-
-

@@ -224,7 +224,7 @@ PRESETS: dict[str, Preset] = {
 #: ``teachers`` (docs/sgim_acts.md): the outcome space's first coordinate splits the teaching set
 #: in two halves at its median (rounded): specialist A knows ``y0 <= split``, B (noisy, sd 0.1)
 #: the rest, C shows outcomes only; one demonstration costs ``TEACHER_COST`` movements for all
-TEACHER_SPLIT = {"rare": 0.33, "fishing": 0.05}
+TEACHER_SPLIT = {"rare-hidden": 0.35, "rare": 0.33, "fishing": 0.05}
 TEACHER_COST = 500.0
 TEACHER_NOISE = 0.1
 
@@ -243,7 +243,7 @@ def teachers_preset(env: str) -> Preset:
     outcome-only C), and SGIM-ACTS with {A, B, C} on ``env``."""
     ts = teacher_set(TEACHER_SPLIT[env])
     return Preset(
-        name=f"teachers-{env}" if env != "rare" else "teachers",
+        name=f"teachers-{env}" if env != "rare-hidden" else "teachers",
         env=env,
         learners=(SAGG_RIAC, SGIM_D, "sgim-d-A", "sgim-d-B", SGIM_ACTS),
         seeds=10,
@@ -258,7 +258,10 @@ def teachers_preset(env: str) -> Preset:
     )
 
 
-PRESETS["teachers"] = teachers_preset("rare")
+#: ``teachers`` runs on ``rare-hidden``, whose isolated square SAGG-RIAC does not find alone (on
+#: ``rare`` it does, and a teacher barely matters: ``teachers-rare``, docs/sgim_acts.md)
+PRESETS["teachers"] = teachers_preset("rare-hidden")
+PRESETS["teachers-rare"] = teachers_preset("rare")
 PRESETS["teachers-fishing"] = teachers_preset("fishing")
 
 
