@@ -43,6 +43,8 @@ class _Stop(Exception):
 def long_run(env: str, movements: int, eval_every: int, seed: int, out: Path) -> dict[str, Any]:
     config = RunConfig(env=env, movements=movements, eval_every=eval_every, seed=seed)
     stop_at = (movements - 1) // eval_every * eval_every  # the last checkpoint before the end
+    load_before = os.getloadavg()[0]
+    c0 = time.process_time()
     t0 = time.perf_counter()
 
     def stop(movement: int, total: int, ev: Evaluation | None) -> None:
@@ -75,6 +77,10 @@ def long_run(env: str, movements: int, eval_every: int, seed: int, out: Path) ->
         "timing_s": result["timing_s"],
         "final": result["final"],
         "peak_rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+        # CPU time of this process against the wall: on a shared machine wall time counts the
+        # other work too; the load averages (1 min) say how much there was
+        "cpu_s": time.process_time() - c0,
+        "load_average": [load_before, os.getloadavg()[0]],
     }
 
 
@@ -100,7 +106,8 @@ def main() -> None:
         f"(learner {t['learner']:.1f}, environment {t['environment']:.1f}, evaluation "
         f"{t['evaluation']:.1f}, io {t['io']:.1f}); learner {1e6 * t['learner'] / n:.1f} us per "
         f"movement; peak RSS {r['peak_rss_mb']:.0f} MB; resume at {r['resumed_at']:,} started "
-        f"in {r['resume_start_s']:.2f} s"
+        f"in {r['resume_start_s']:.2f} s; CPU {r['cpu_s']:.1f} s (load average "
+        f"{r['load_average'][0]:.1f} -> {r['load_average'][1]:.1f})"
     )
     atomic_write_json(args.out, r)
 
