@@ -66,8 +66,8 @@ def reproduce_command(
     preset: Annotated[
         str,
         typer.Option(
-            help="Protocol: quick (minutes), paper (algorithms §8), teachers (rare) or "
-            "teachers-fishing (docs/sgim_acts.md); quick-as-written and "
+            help="Protocol: quick (minutes), paper (algorithms §8), teachers (rare-hidden), "
+            "teachers-rare or teachers-fishing (docs/sgim_acts.md); quick-as-written and "
             "paper-as-written use the paper's low level read literally."
         ),
     ] = "quick",
