@@ -27,10 +27,15 @@ def _pier_action() -> np.ndarray:
     return a
 
 
+#: surfaces closer than this (m) touch: a fast point stops up to about a step's travel short of
+#: the surface (``CONTACT_MARGIN``'s speculative contact), a slow one rests a little inside it
+TOUCH = 0.02
+
+
 def _contacts(env: FishingRod, tr: CastTrace) -> tuple[set[tuple[str, str]], float]:
-    """Geom pairs in contact (distance < 0) over a trace, and the deepest penetration (m) of a
-    line point's sphere (particles and hook) into the pier box (signed distance of the centre
-    to the box minus the sphere's radius; 0 if none)."""
+    """Geom pairs touching (contact distance < ``TOUCH``) over a trace, and the deepest
+    penetration (m) of a line point's sphere (particles and hook) into the pier box (signed
+    distance of the centre to the box minus the sphere's radius; 0 if none)."""
     m = env.model
     d = mujoco.MjData(m)
     pairs: set[tuple[str, str]] = set()
@@ -38,7 +43,7 @@ def _contacts(env: FishingRod, tr: CastTrace) -> tuple[set[tuple[str, str]], flo
         d.qpos[:] = q
         mujoco.mj_forward(m, d)
         for c in d.contact[: d.ncon]:
-            if c.dist < 0:
+            if c.dist < TOUCH:
                 pairs.add(tuple(sorted((m.geom(c.geom1).name, m.geom(c.geom2).name))))
     pier = m.geom("pier")
     q = np.abs(tr.points[:, 1:] - pier.pos) - pier.size
@@ -73,9 +78,9 @@ def test_hook_meets_the_pier_and_does_not_pass_through(env: FishingRod) -> None:
     tr = env.trace(_pier_action(), extra=0.3)
     assert tr.status == Status.OK and tr.outcome[0] < -0.8  # behind the pier
     pairs, depth = _contacts(env, tr)
-    assert ("hook", "pier") in pairs and ("line3", "pier") in pairs
+    assert ("hook", "pier") in pairs and ("line4", "pier") in pairs
     # the line, pulled by the arm, presses into the pier by at most a few cm (the contact is as
-    # stiff as the line's length limit, MuJoCo's stable maximum at a 2 ms step)
+    # stiff as the line's length limit and acts from CONTACT_MARGIN on)
     assert depth < 0.04
     # without the contacts the same cast drags the line through the pier
     free = FishingRod(noise=0.0)
@@ -85,7 +90,7 @@ def test_hook_meets_the_pier_and_does_not_pass_through(env: FishingRod) -> None:
 
 def test_hook_stops_at_the_water(env: FishingRod) -> None:
     # after the landing (the first crossing of z = 0) the hook floats or is pulled out again by
-    # the line; entering at up to ~20 m/s it dips a few cm (one 2 ms step) but does not sink,
+    # the line; entering at up to ~20 m/s it dips a few cm (one step) but does not sink,
     # as it does without the water contact
     lowest = []
     for seed in range(4):

@@ -52,6 +52,7 @@ from sgim.envs.fishing.model import (
     LINE_LENGTH,
     LINE_PARTICLES,
     N_JOINTS,
+    TIMESTEP,
     build_xml,
 )
 from sgim.spaces import Box, FloatArray
@@ -120,7 +121,7 @@ class FishingRod:
     noise: float = NOISE
     threads: int = 1
     time_limit: float = 6.0
-    timestep: float = 0.002
+    timestep: float = TIMESTEP
     kp: float = KP
     kv: float = KV
     windup: float = controller.WINDUP

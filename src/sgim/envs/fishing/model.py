@@ -40,13 +40,15 @@ import numpy as np
 BASE_HEIGHT = 1.0
 #: arm link lengths: shoulder offset, upper arm, forearm, hand (m)
 SHOULDER_Z, UPPER_LEN, FORE_LEN, HAND_LEN = 0.12, 0.45, 0.40, 0.08
-ROD_SEGMENTS = 10
+ROD_SEGMENTS = 5
 ROD_LENGTH = 2.0
 #: rod radius at butt and tip (m); segment masses are proportional to radius^2
 ROD_RADIUS = (0.010, 0.003)
 ROD_MASS = 0.15
-#: hinge stiffness at the butt (N m / rad), tapering as radius^2 towards the tip
-ROD_STIFFNESS = 300.0
+#: hinge stiffness at the butt (N m / rad), tapering as radius^2 towards the tip; a hinge's
+#: stiffness is the bending stiffness over the segment length (k = EI / l): 600 for the 0.4 m
+#: segments is the same rod as the earlier 10 segments of 0.2 m with 300
+ROD_STIFFNESS = 600.0
 #: stiffness-proportional hinge damping: damping_i = ROD_DAMPING_RATIO * stiffness_i (s)
 ROD_DAMPING_RATIO = 0.01
 ROD_ARMATURE = 2e-4
@@ -77,6 +79,11 @@ CHAIN_ARMATURE = 1e-5
 LINE_RADIUS, HOOK_RADIUS = 0.008, 0.03
 #: sliding friction of the line and hook on the pier, the arm and the rod
 CONTACT_FRICTION = 0.5
+#: ``margin`` = ``gap`` (m) of those contacts: they enter the solver from this distance on but
+#: push only when the stiff reference ``a_ref = -b v - k r`` (``LIMIT_*``) asks for it, i.e. when
+#: an approaching point is within about 1.7 steps of travel (``b / k = 1.67 dt``): a fast hook
+#: (tens of m/s, about 10 cm a step) stops at the surface instead of a step's travel inside it
+CONTACT_MARGIN = 0.05
 #: linear air drag on each line particle / the hook (N s/m), a world-frame slide-joint damping
 LINE_DRAG = 0.004
 HOOK_DRAG = 0.004
@@ -86,6 +93,8 @@ ARM_ARMATURE = 0.05
 #: default servo gains: position (N m/rad), velocity (N m s/rad)
 KP = 800.0
 KV = 60.0
+#: default physics step (s); the line limits' and contacts' stiffness follows it (``LIMIT_*``)
+TIMESTEP = 0.0025
 
 JOINT_NAMES = ("j1", "j2", "j3", "j4", "j5", "j6")
 N_JOINTS = len(JOINT_NAMES)
@@ -101,7 +110,7 @@ def rod_profile() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
 
 def build_xml(
-    *, timestep: float = 0.002, kp: float = KP, kv: float = KV, line: str = "limit"
+    *, timestep: float = TIMESTEP, kp: float = KP, kv: float = KV, line: str = "limit"
 ) -> str:
     """The MJCF text of the fishing scene (see the module docstring); ``line`` in LINE_DESIGNS."""
     if line not in LINE_DESIGNS:
@@ -130,8 +139,9 @@ def build_xml(
     sensors += '<framelinvel name="hook_vel" objtype="site" objname="hook"/>'
 
     def arm_joint(name: str, axis: str) -> str:
+        # the velocity servo's -kv qdot is joint damping (integrated implicitly by Euler)
         return (
-            f'<joint name="{name}" axis="{axis}" damping="{ARM_DAMPING}" '
+            f'<joint name="{name}" axis="{axis}" damping="{ARM_DAMPING + kv:g}" '
             f'armature="{ARM_ARMATURE}"/>'
         )
 
@@ -142,11 +152,15 @@ def build_xml(
         )
 
     actuators = "".join(f'<position name="p_{j}" joint="{j}" kp="{kp}"/>' for j in JOINT_NAMES)
-    actuators += "".join(f'<velocity name="v_{j}" joint="{j}" kv="{kv}"/>' for j in JOINT_NAMES)
+    # the velocity servo's feed-forward part, kv * reference velocity (its -kv qdot part is in
+    # the joint damping)
+    actuators += "".join(
+        f'<general name="v_{j}" joint="{j}" gainprm="{kv:g}"/>' for j in JOINT_NAMES
+    )
     half = BASE_HEIGHT / 2
     return f"""<mujoco model="sgim_fishing">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{timestep}" integrator="implicitfast">
+  <option timestep="{timestep}" integrator="Euler" solver="PGS">
     <flag warmstart="disable" autoreset="disable"/>
   </option>
   <default>
@@ -243,7 +257,8 @@ def contact_pairs(line: str, timestep: float) -> str:
         movers += [f"link{i}" for i in range(LINE_PARTICLES)]
     mu = f"{CONTACT_FRICTION:g} {CONTACT_FRICTION:g} 0.005 0.0001 0.0001"
     pairs = [
-        f'<pair geom1="{g}" geom2="{o}" condim="3" friction="{mu}" {stiff}/>'
+        f'<pair geom1="{g}" geom2="{o}" condim="3" friction="{mu}" margin="{CONTACT_MARGIN:g}" '
+        f'gap="{CONTACT_MARGIN:g}" {stiff}/>'
         for g in movers
         for o in OBSTACLES
     ]
