@@ -61,17 +61,18 @@ N_ACTION = 4 * N_JOINTS
 
 #: affine outcome normalisation ``y = (xy - NORM_CENTRE) / NORM_HALF_SPAN`` (world metres).
 #: Derived from 20 000 uniformly random actions without noise (seed 20240, default model): the
-#: 0.05 % and 99.95 % quantiles of the landing points were x in [-3.16, 5.10] m and
-#: y in [-4.17, 4.16] m; rounded outwards to x in [-3.2, 5.1], y in [-4.2, 4.2]. Recompute with
-#: ``python benchmarks/fishing_random_casts.py --calibrate`` after changing the model.
-NORM_CENTRE = np.array([0.95, 0.0])
-NORM_HALF_SPAN = np.array([4.15, 4.2])
+#: 0.05 % and 99.95 % quantiles of the landing points were x in [-2.96, 5.06] m and
+#: y in [-4.07, 4.11] m; rounded outwards to x in [-3.0, 5.1], y in [-4.2, 4.2] (symmetric, as
+#: the arm is). Recompute with ``python benchmarks/fishing_random_casts.py --calibrate`` after
+#: changing the model.
+NORM_CENTRE = np.array([1.05, 0.0])
+NORM_HALF_SPAN = np.array([4.05, 4.2])
 
 #: default control noise: standard deviation of the Gaussian added to each action parameter
 #: (action units, then clipped to [-1, 1]). Calibrated (docs/fishing.md) so that the mean over
 #: random actions of the outcome standard deviation over 10 repetitions,
-#: ``sqrt(mean_d var_d)`` (ddof=1), is 0.073 (paper §5.4): 0.0749 over 600 actions (seed 12345).
-NOISE = 0.03
+#: ``sqrt(mean_d var_d)`` (ddof=1), is 0.073 (paper §5.4): 0.0724 over 600 actions (seed 12345).
+NOISE = 0.023
 
 #: admissible rest postures (rad), per joint
 POSTURE_LIMITS = np.array(
