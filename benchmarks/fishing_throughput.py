@@ -131,6 +131,7 @@ def main() -> None:
     raw_rate1 = n / best["raw_1"]  # casts/s if casts cost exactly their steps in a Python loop
     result = {
         "casts": n,
+        "timestep": env1.timestep,
         "steps_per_cast": steps / n,
         "status_counts": counts.tolist(),
         "diverged_share": float(counts[3] / n),
@@ -165,7 +166,7 @@ def main() -> None:
     table.add_column("measure")
     table.add_column("value", justify="right")
     rows = [
-        ("steps per cast (2 ms)", f"{result['steps_per_cast']:.0f}"),
+        (f"steps per cast ({1e3 * env1.timestep:g} ms)", f"{result['steps_per_cast']:.0f}"),
         ("DIVERGED share (target <= 0.5 %)", f"{result['diverged_share']:.2%}"),
         ("TIMEOUT share (target <= 10 %)", f"{result['timeout_share']:.2%}"),
         ("line stretch, median", f"{result['stretch_median']:.2%}"),
