@@ -39,7 +39,7 @@ def option(**attrs: str) -> Xml:
 
     def edit(xml: str) -> str:
         if "solver" in attrs:
-            xml = xml.replace(' solver="PGS"', "")
+            xml = re.sub(r' solver="\w+"', "", xml, count=1)
         extra = " ".join(f'{k}="{v}"' for k, v in attrs.items())
         return xml.replace("<option ", f"<option {extra} ", 1)
 

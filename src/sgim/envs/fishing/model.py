@@ -16,8 +16,8 @@ docs/fishing.md "The line"):
   unless the hinges get an armature comparable to the links' inertia).
 
 Contacts (explicit ``<pair>``s, nothing else collides): every line point (and each chain link)
-against the pier, the arm's base and links, and the rod's segments; the line particles and the
-hook's "float" against the water. The warm start of the constraint solver is disabled, so the
+against the pier, the arm's base and links, and the rod's segments (``CONTACT_MARGIN``); the line
+particles and the hook's "float" against the water. The warm start of the constraint solver is disabled, so the
 solver has no memory between steps: ``mjSTATE_FULLPHYSICS`` is the whole state and a cast rolled
 out in chunks gives the same bits as one rolled out in one go.
 
@@ -28,8 +28,11 @@ Joints: ``j1`` base yaw (z), ``j2`` shoulder pitch (y), ``j3`` elbow pitch (y), 
 roll (x), ``j5`` wrist pitch (y), ``j6`` wrist yaw (z). Pitch is positive downwards (a rotation
 about +y turns +x towards -z), so with ``j4 = 0`` the rod's elevation is ``-(j2 + j3 + j5)``.
 Each joint has a position servo (``kp``) and a velocity servo (``kv``) fed the reference velocity
-(velocity feed-forward); joint damping and the velocity servo are integrated implicitly by
-``implicitfast``, which keeps the 2 ms step stable.
+(velocity feed-forward): the servo's ``-kv qdot`` is joint damping, its ``kv v_ref`` a ``general``
+actuator, so that ``Euler``'s implicit joint damping integrates it (as ``implicitfast`` did,
+without its derivative pass). The constraint solver is PGS (about 5 rows: the taut line's limits
+and the odd contact; it converges in 1 to 2 sweeps, as Newton did in 1 to 2 iterations, at less
+cost). Why these settings and the 2.5 ms step: docs/fishing.md "Speed".
 """
 
 from __future__ import annotations
