@@ -16,10 +16,10 @@ docs/fishing.md "The line"):
   unless the hinges get an armature comparable to the links' inertia).
 
 Contacts (explicit ``<pair>``s, nothing else collides): every line point (and each chain link)
-against the pier, the arm's base and links, and the rod's segments (``CONTACT_MARGIN``); the line
-particles and the hook's "float" against the water. The warm start of the constraint solver is disabled, so the
-solver has no memory between steps: ``mjSTATE_FULLPHYSICS`` is the whole state and a cast rolled
-out in chunks gives the same bits as one rolled out in one go.
+against the pier, the arm's base and links, and the rod's segments (``CONTACT_MARGIN``); the
+line particles and the hook's "float" against the water. The warm start of the constraint solver
+is disabled, so the solver has no memory between steps: ``mjSTATE_FULLPHYSICS`` is the whole
+state and a cast rolled out in chunks gives the same bits as one rolled out in one go.
 
 Sensors: ``framepos`` of the rod tip and of every line point (hook last), ``framelinvel`` of the
 hook: the environment reads the landing off them.
