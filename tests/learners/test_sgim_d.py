@@ -280,12 +280,15 @@ def test_sgim_d_beats_sagg_riac_on_the_rare_region_cheap() -> None:
 
 
 @pytest.mark.slow
-def test_sgim_d_beats_sagg_riac_on_the_rare_region() -> None:
-    """3000 movements, 5 seeds: SGIM-D covers more of the rare region, at no cost in error."""
-    r = _compare(3000, range(5))
+def test_sgim_d_beats_sagg_riac_on_the_hidden_rare_region() -> None:
+    """``rare-hidden``, 3000 movements, 5 seeds (measured: SAGG-RIAC error 0.082, coverage of the
+    square's cells 0.16 (one seed of five found it); SGIM-D 0.028 / 0.90). On ``rare`` the
+    default low level finds the square alone (coverage 0.92 against SGIM-D's 0.94 at 3000), so
+    the contrast is tested where the square is hidden."""
+    r = _compare(3000, range(5), "rare-hidden")
     sagg, sgim = r["sagg-riac"].mean(axis=0), r["sgim-d"].mean(axis=0)
-    assert sgim[0] < 1.25 * sagg[0]
-    assert sgim[1] > sagg[1] + 0.1
+    assert sgim[0] < 0.6 * sagg[0]
+    assert sgim[1] > sagg[1] + 0.3
     assert np.sum(r["sgim-d"][:, 1] > r["sagg-riac"][:, 1]) >= 4  # paired by seed
 
 
