@@ -56,8 +56,8 @@ def test_line_stretch_on_50_random_casts(env: FishingRod) -> None:
     a = np.random.default_rng(50).uniform(-1.0, 1.0, (50, 24))
     total, segment = env.line_stretch(a).T
     assert np.all(np.isfinite(total)) and np.all(total > -1e-3)
-    # at most one of 50 casts above 3 % (the target is the 99th percentile), none above 6 %
-    assert np.sort(total)[-2] <= 0.03 and total.max() <= 0.06
+    # issue 9: every one of these 50 casts within 3 % (measured: 2.74 % at most)
+    assert total.max() <= 0.03
     assert np.median(total) < 0.015
     # the rubber-band line it replaced stretches several times more
     spring = FishingRod(noise=0.0, line="spring").line_stretch(a[:10])[:, 0]
