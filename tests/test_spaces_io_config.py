@@ -11,7 +11,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sgim.config import ConfigError, build_dataclass, parse_assignments
+from sgim.config import ConfigError, build_dataclass, coerce_fields, parse_assignments
 from sgim.io import atomic_savez, atomic_write_json, load_state, save_state
 from sgim.spaces import Box
 
@@ -110,6 +110,35 @@ def test_build_dataclass_errors_name_field_and_value(
 ) -> None:
     with pytest.raises(ConfigError, match=message):
         build_dataclass(Outer, params)
+
+
+@dataclass
+class Listed:
+    angles: list[float] | None = None
+    signs: tuple[int, ...] | None = None
+
+    def __post_init__(self) -> None:
+        coerce_fields(self)
+
+
+def test_lists_and_optional_tuples_are_coerced_by_element() -> None:
+    got = build_dataclass(Listed, {"angles": (1, 2.5), "signs": [1, -1]}, "env_params")
+    assert got.angles == [1.0, 2.5] and type(got.angles[0]) is float and got.signs == (1, -1)
+    assert build_dataclass(Listed, {"angles": None}).angles is None
+    for params, message in [
+        ({"angles": "up"}, r"^env_params.angles: expected a list, got 'up'"),
+        ({"angles": [0.0, "x"]}, r"^env_params.angles: expected a number, got 'x'"),
+        ({"angles": [[0.0]]}, r"^env_params.angles: expected a number, got \[0.0\]"),
+        ({"signs": [1, True]}, r"^env_params.signs: expected an integer, got True"),
+    ]:
+        with pytest.raises(ConfigError, match=message):
+            build_dataclass(Listed, params, "env_params")
+
+
+def test_coerce_fields_checks_direct_construction() -> None:
+    assert Listed(angles=[0, 1]).angles == [0.0, 1.0]  # ints become the same floats
+    with pytest.raises(ConfigError, match=r"^angles: expected a number, got 'a'"):
+        Listed(angles=["a"])  # type: ignore[list-item]
 
 
 def test_parse_assignments_dotted_and_json_values() -> None:

@@ -124,6 +124,22 @@ def build_dataclass(cls: type[T], params: dict[str, Any], prefix: str = "") -> T
         raise ConfigError(f"{prefix or cls.__name__}: {exc}") from None
 
 
+def coerce_fields(obj: Any, prefix: str = "") -> None:
+    """Check and convert, in place, every init field of the dataclass instance ``obj`` by its
+    annotation, with the rules of ``build_dataclass`` (an integer given for a ``float`` becomes
+    that float, a list for a tuple a tuple).
+
+    For a ``__post_init__``, so that an object built directly gets the checks that
+    ``build_dataclass`` applies to a dict; on values already checked it changes nothing. Raises
+    ``ConfigError`` naming ``prefix.field`` and the value.
+    """
+    hints = get_type_hints(type(obj))
+    for f in dataclasses.fields(obj):
+        if f.init:
+            name = f"{prefix}.{f.name}" if prefix else f.name
+            object.__setattr__(obj, f.name, _coerce(hints[f.name], getattr(obj, f.name), name))
+
+
 def _coerce(tp: Any, value: Any, name: str) -> Any:
     origin = typing.get_origin(tp)
     if dataclasses.is_dataclass(tp) and isinstance(tp, type):
@@ -155,6 +171,11 @@ def _coerce(tp: Any, value: Any, name: str) -> Any:
         if len(args) != len(value):
             raise ConfigError(f"{name}: expected {len(args)} values, got {_short(value)}")
         return tuple(_coerce(a, v, name) for a, v in zip(args, value, strict=True))
+    if origin is list:
+        if not isinstance(value, list | tuple):
+            raise ConfigError(f"{name}: expected a list, got {_short(value)}")
+        (arg,) = typing.get_args(tp)
+        return [_coerce(arg, v, name) for v in value]
     if origin is dict or tp is dict:
         if not isinstance(value, dict):
             raise ConfigError(f"{name}: expected a table, got {_short(value)}")
