@@ -5,12 +5,20 @@ from __future__ import annotations
 import pickle
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
 import sgim.envs.fishing.env as fishing_env
 from sgim.envs import Environment, Status, make_env
-from sgim.envs.fishing import FishingRod, RenderError, controller, normalise, render_cast
+from sgim.envs.fishing import (
+    FishingRod,
+    RenderError,
+    controller,
+    normalise,
+    render_cast,
+    warnings_capture,
+)
 from sgim.envs.fishing.model import N_JOINTS
 
 FLIPPED_REST = [0.0, -0.6, 0.3, float(np.pi), 0.8, 0.0]  # default posture with the forearm rolled
@@ -312,3 +320,15 @@ def test_render_error_without_backend(
     with pytest.raises(RenderError, match="libosmesa6"):
         render_cast(np.zeros(24), tmp_path / "x.png", env=env)
     assert issubclass(RenderError, RuntimeError)
+
+
+def test_warning_capture_stacks_handlers_and_restores_the_callback() -> None:
+    before = mujoco.get_mju_user_warning()
+    outer: list[str] = []
+    inner: list[str] = []
+    with warnings_capture.captured(outer.append):
+        with warnings_capture.captured(inner.append):
+            mujoco.get_mju_user_warning()("both")  # MuJoCo calls the installed callback
+        mujoco.get_mju_user_warning()("outer only")
+    assert outer == ["both", "outer only"] and inner == ["both"]
+    assert mujoco.get_mju_user_warning() is before

@@ -33,7 +33,6 @@ from __future__ import annotations
 import contextlib
 import math
 import threading
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -43,7 +42,7 @@ from mujoco import rollout as mj_rollout
 from numpy.typing import ArrayLike, NDArray
 
 from sgim.envs.base import Outcomes, Status, check_actions
-from sgim.envs.fishing import controller
+from sgim.envs.fishing import controller, warnings_capture
 from sgim.envs.fishing.model import (
     JOINT_NAMES,
     KP,
@@ -253,25 +252,14 @@ class FishingRod:
         self._start_status, self._start_problem = status, problem
         self._rest_xy = normalise(hook[:2] if np.all(np.isfinite(hook)) else NORM_CENTRE)
 
-    @contextlib.contextmanager
-    def _captured_warnings(self) -> Iterator[None]:
-        """Route MuJoCo's warning messages to ``last_warning`` instead of stdout and a log file."""
+    def _captured_warnings(self) -> contextlib.AbstractContextManager[None]:
+        """Route MuJoCo's warning messages to ``last_warning`` instead of stdout and a log file
+        (``warnings_capture``: the callback is process-wide)."""
 
         def keep(msg: str) -> None:
             self.last_warning = str(msg)
 
-        with _WARNING_LOCK:
-            _WARNING_HANDLERS.append(keep)
-            if len(_WARNING_HANDLERS) == 1:
-                _SAVED_HANDLER[:] = [mujoco.get_mju_user_warning()]
-                mujoco.set_mju_user_warning(_dispatch_warning)
-        try:
-            yield
-        finally:
-            with _WARNING_LOCK:
-                _WARNING_HANDLERS.remove(keep)
-                if not _WARNING_HANDLERS:
-                    mujoco.set_mju_user_warning(_SAVED_HANDLER[0])
+        return warnings_capture.captured(keep)
 
     # -- Environment protocol -----------------------------------------------------------------
 
@@ -620,16 +608,6 @@ def _hang_line(m: Any, d: Any) -> None:
             adr = int(m.jnt_qposadr[m.joint(name).id])
             d.qpos[adr : adr + 3] = tip - np.array([0.0, 0.0, seg * (i + 1)])
     mujoco.mj_kinematics(m, d)
-
-
-_WARNING_LOCK = threading.Lock()
-_WARNING_HANDLERS: list[Any] = []
-_SAVED_HANDLER: list[Any] = [None]
-
-
-def _dispatch_warning(msg: str) -> None:
-    for handler in list(_WARNING_HANDLERS):
-        handler(msg)
 
 
 def normalise(xy: ArrayLike) -> FloatArray:
