@@ -125,12 +125,13 @@ def test_lists_and_optional_tuples_are_coerced_by_element() -> None:
     got = build_dataclass(Listed, {"angles": (1, 2.5), "signs": [1, -1]}, "env_params")
     assert got.angles == [1.0, 2.5] and type(got.angles[0]) is float and got.signs == (1, -1)
     assert build_dataclass(Listed, {"angles": None}).angles is None
-    for params, message in [
+    cases: list[tuple[dict[str, object], str]] = [
         ({"angles": "up"}, r"^env_params.angles: expected a list, got 'up'"),
         ({"angles": [0.0, "x"]}, r"^env_params.angles: expected a number, got 'x'"),
         ({"angles": [[0.0]]}, r"^env_params.angles: expected a number, got \[0.0\]"),
         ({"signs": [1, True]}, r"^env_params.signs: expected an integer, got True"),
-    ]:
+    ]
+    for params, message in cases:
         with pytest.raises(ConfigError, match=message):
             build_dataclass(Listed, params, "env_params")
 

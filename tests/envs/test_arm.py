@@ -53,3 +53,30 @@ def test_unknown_env_and_parameter_are_named() -> None:
         make_env("arm", wobble=1)
     with pytest.raises(ValueError, match="joints must be a positive integer"):
         make_env("arm", joints=0)
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"noise": "x"}, r"^env_params.noise: expected a number, got 'x'$"),
+        ({"joints": 2.5}, r"^env_params.joints: expected an integer, got 2.5$"),
+        ({"outcome_low": [0, 0, 0]}, r"^env_params.outcome_low: expected 2 values"),
+        ({"joint_range": float("inf")}, r"^env_params.joint_range: must be a finite number"),
+        ({"outcome_high": [2e7, 1]}, r"^env_params: outcome_high must be of magnitude <= 1e6"),
+        ({"name": "mine"}, r"^env_params.name: unknown parameter for 'arm'"),
+    ],
+)
+def test_parameters_are_checked_by_their_annotations(
+    params: dict[str, object], message: str
+) -> None:
+    with pytest.raises(ValueError, match=message):
+        make_env("arm", **params)
+
+
+def test_numbers_become_the_same_floats_whichever_way_the_arm_is_built() -> None:
+    direct = PlanarArm(joint_range=1, noise=0, outcome_low=(-2, -1))
+    made = make_env("arm", joint_range=1, noise=0, outcome_low=[-2, -1])
+    assert direct.params() == made.params()
+    assert [type(v) for v in (direct.joint_range, direct.noise, *direct.outcome_low)] == [float] * 4
+    with pytest.raises(ValueError, match=r"^noise: expected a number, got 'x'$"):
+        PlanarArm(noise="x")  # type: ignore[arg-type]

@@ -250,6 +250,21 @@ def test_bad_parameters_raise(kwargs: dict[str, object]) -> None:
         FishingRod(**kwargs)  # type: ignore[arg-type]
 
 
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"noise": "x"}, r"^env_params.noise: expected a number, got 'x'$"),
+        ({"threads": 2.0}, r"^env_params.threads: expected an integer, got 2.0$"),
+        ({"rest": [0.0, "up", 0.0, 0.0, 0.0, 0.0]}, r"^env_params.rest: expected a number"),
+        ({"line": 3}, r"^env_params.line: expected a string, got 3$"),
+        ({"timestep": 0.5}, r"^env_params: timestep must be in \(0, 0.1\] s, got 0.5$"),
+    ],
+)
+def test_make_env_names_the_bad_parameter(params: dict[str, object], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        make_env("fishing", **params)  # rejected before MuJoCo builds anything
+
+
 def test_make_env_params_and_pickle_round_trip(actions: np.ndarray) -> None:
     env = make_env("fishing", threads=2, noise=0.03, rest=[0.0, -0.6, 0.3, 0.0, -0.8, 0.1])
     assert isinstance(env, FishingRod) and env.name == "fishing"

@@ -42,3 +42,19 @@ def test_hidden_preset_puts_the_square_at_a_mixed_corner() -> None:
 def test_bad_signs_name_the_field(signs: object) -> None:
     with pytest.raises(ValueError, match="rare_signs"):
         make_env("rare", rare_signs=signs)
+
+
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"rare_side": "wide"}, r"^env_params.rare_side: expected a number, got 'wide'$"),
+        ({"dims": 5.5}, r"^env_params.dims: expected an integer, got 5.5$"),
+        ({"rare_signs": [1, True, 1]}, r"^env_params.rare_signs: expected an integer, got True$"),
+        ({"rare_signs": [1, 0, 1]}, r"^env_params: rare_signs must be 3 values, each 1 or -1"),
+    ],
+)
+def test_parameters_are_checked_by_their_annotations(
+    params: dict[str, object], message: str
+) -> None:
+    with pytest.raises(ValueError, match=message):
+        make_env("rare", **params)

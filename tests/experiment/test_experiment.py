@@ -145,6 +145,15 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
         (["--movements", "-5"], "movements: must be >= 0, got -5"),
         (["--set", "learner_params.eps_sim=3"], "eps_sim must be in [-1, 0], got 3.0"),
         (["--set", "env_params.joints=0"], "joints must be a positive integer, got 0"),
+        (["--set", "env_params.noise=abc"], "env_params.noise: expected a number, got 'abc'"),
+        (
+            ["--env", "rare", "--set", "env_params.rare_signs=[1,true,1]"],
+            "env_params.rare_signs: expected an integer, got True",
+        ),
+        (
+            ["--env", "fishing", "--set", "env_params.threads=two"],
+            "env_params.threads: expected an integer, got 'two'",
+        ),
         (["--set", "learner_params.interest.g_max=many"], "interest.g_max: expected an integer"),
         (["--env", "moon"], "unknown environment 'moon'"),
         (["--task-space", "huge"], "task_space: invalid value 'huge'"),

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
-from typing import Any
+import dataclasses
+from typing import Any, Protocol, TypeVar
 
+from sgim.config import ConfigError, build_dataclass
 from sgim.envs.arm import ARM_PRESETS, PlanarArm
 from sgim.envs.base import Environment, Outcomes, Status, check_actions
 
@@ -21,10 +23,12 @@ __all__ = [
 ENV_NAMES = ("arm", *ARM_PRESETS, "fishing", "rare", "rare-hidden")
 
 
-def make_env(name: str, **params: Any) -> Environment:
+def make_env(name: str, /, **params: Any) -> Environment:
     """Build an environment by name; ``params`` override the preset's defaults.
 
-    Raises ``ValueError`` naming an unknown environment or parameter.
+    Parameters are checked as learner parameters are (``sgim.config.build_dataclass``): a
+    ``ConfigError`` (a ``ValueError``) names ``env_params.<field>`` and the value for an unknown
+    name or a wrong type; the environment's ``__post_init__`` checks the ranges.
     """
     if name == "fishing":
         from sgim.envs.fishing import FishingRod
@@ -38,28 +42,26 @@ def make_env(name: str, **params: Any) -> Environment:
         return _construct(PlanarArm, name, dict(ARM_PRESETS["arm7"]), params)
     if name in ARM_PRESETS:
         return _construct(PlanarArm, name, dict(ARM_PRESETS[name]), params)
-    raise ValueError(f"env: unknown environment {name!r}; choose one of {', '.join(ENV_NAMES)}")
+    raise ConfigError(f"env: unknown environment {name!r}; choose one of {', '.join(ENV_NAMES)}")
 
 
-def _construct(cls: Any, name: str, preset: dict[str, Any], params: dict[str, Any]) -> Any:
-    import dataclasses
-    import inspect
+class _Named(Protocol):
+    name: str
 
-    if dataclasses.is_dataclass(cls):
-        allowed = {f.name for f in dataclasses.fields(cls) if f.init and not f.name.startswith("_")}
-    else:
-        allowed = set(inspect.signature(cls).parameters)
-    allowed.discard("name")
+
+_E = TypeVar("_E", bound=_Named)
+
+
+def _construct(cls: type[_E], name: str, preset: dict[str, Any], params: dict[str, Any]) -> _E:
+    """``cls`` from the preset overridden by ``params``; ``name`` is make_env's to set, not a
+    parameter."""
+    allowed = {f.name for f in dataclasses.fields(cls) if f.init} - {"name"}  # type: ignore[arg-type]
     for key in params:
         if key not in allowed:
-            raise ValueError(
+            raise ConfigError(
                 f"env_params.{key}: unknown parameter for {name!r}; "
                 f"known: {', '.join(sorted(allowed))}"
             )
-    merged = {**preset, **params}
-    try:
-        env = cls(**merged)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"env ({name}): {exc}") from None
+    env = build_dataclass(cls, {**preset, **params}, "env_params")
     env.name = name
     return env

@@ -21,13 +21,13 @@ Each ships 100 test goals drawn uniformly in the reachable part of its task spac
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike
 from scipy.optimize import least_squares
 
+from sgim.config import coerce_fields
 from sgim.envs.base import Outcomes, Status, check_actions
 from sgim.spaces import Box, FloatArray
 
@@ -71,21 +71,23 @@ class PlanarArm:
     _outcome_space: Box = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if int(self.joints) != self.joints or self.joints < 1:
+        coerce_fields(self)  # types, from the annotations; the ranges below
+        if self.joints < 1:
             raise ValueError(f"joints must be a positive integer, got {self.joints}")
-        self.joints = int(self.joints)
         if not 0 < self.joint_range <= np.pi:
             raise ValueError(f"joint_range must be in (0, pi], got {self.joint_range}")
         if not self.length_ratio > 0:
             raise ValueError(f"length_ratio must be > 0, got {self.length_ratio}")
-        if not (math.isfinite(self.noise) and self.noise >= 0):
-            raise ValueError(f"noise must be a finite number >= 0, got {self.noise}")
-        low, high = _pair("outcome_low", self.outcome_low), _pair("outcome_high", self.outcome_high)
+        if self.noise < 0:
+            raise ValueError(f"noise must be >= 0, got {self.noise}")
+        for key in ("outcome_low", "outcome_high"):
+            if max(abs(v) for v in getattr(self, key)) > 1e6:
+                raise ValueError(f"{key} must be of magnitude <= 1e6, got {getattr(self, key)}")
+        low, high = np.array(self.outcome_low), np.array(self.outcome_high)
         if not np.all(low < high):
             raise ValueError(
                 f"outcome_low {low.tolist()} must be below outcome_high {high.tolist()}"
             )
-        self.outcome_low, self.outcome_high = (low[0], low[1]), (high[0], high[1])
         self._outcome_space = Box(low, high)
         lengths = self.length_ratio ** np.arange(self.joints, dtype=float)
         self._lengths = lengths / lengths.sum()
@@ -129,16 +131,6 @@ class PlanarArm:
             "outcome_low": list(self.outcome_low),
             "outcome_high": list(self.outcome_high),
         }
-
-
-def _pair(name: str, value: object) -> FloatArray:
-    try:
-        v = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise ValueError(f"{name} must be 2 numbers, got {value!r}") from None
-    if v.shape != (2,) or not np.all(np.isfinite(v)) or np.any(np.abs(v) > 1e6):
-        raise ValueError(f"{name} must be 2 finite numbers of magnitude <= 1e6, got {value!r}")
-    return v
 
 
 def reachable_goals(

@@ -38,6 +38,7 @@ from functools import cached_property
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from sgim.config import coerce_fields
 from sgim.envs.base import Outcomes, Status, check_actions
 from sgim.spaces import Box, FloatArray
 
@@ -65,11 +66,7 @@ class RareRegion:
     _signs: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        if int(self.dims) != self.dims or int(self.rare_dims) != self.rare_dims:
-            raise ValueError(
-                f"dims and rare_dims must be integers, got {self.dims}, {self.rare_dims}"
-            )
-        self.dims, self.rare_dims = int(self.dims), int(self.rare_dims)
+        coerce_fields(self)  # types, from the annotations; the ranges below
         if self.rare_dims < 1 or self.dims < self.rare_dims + 2:
             raise ValueError(
                 f"need rare_dims >= 1 and dims >= rare_dims + 2, got dims={self.dims}, "
@@ -79,20 +76,14 @@ class RareRegion:
             raise ValueError(f"rare_side must be in (0, 2], got {self.rare_side}")
         if not 0.0 < self.rare_half <= 0.2:
             raise ValueError(f"rare_half must be in (0, 0.2], got {self.rare_half}")
-        if not self.noise >= 0.0:
+        if self.noise < 0.0:
             raise ValueError(f"noise must be >= 0, got {self.noise}")
         signs = (1,) * self.rare_dims if self.rare_signs is None else self.rare_signs
-        try:
-            ok = len(signs) == self.rare_dims and all(
-                not isinstance(v, bool) and v in (1, -1) for v in signs
-            )
-        except TypeError:
-            ok = False
-        if not ok:
+        if len(signs) != self.rare_dims or any(v not in (1, -1) for v in signs):
             raise ValueError(
                 f"rare_signs must be {self.rare_dims} values, each 1 or -1, got {self.rare_signs!r}"
             )
-        self.rare_signs = tuple(int(v) for v in signs)
+        self.rare_signs = signs
         self._signs = np.asarray(self.rare_signs, dtype=float)
         sign = np.where(np.arange(self.dims) % 2 == 0, 1.0, -1.0)
         self._w = np.stack([np.ones(self.dims), sign]) / np.sqrt(self.dims)

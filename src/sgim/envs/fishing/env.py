@@ -41,6 +41,7 @@ import numpy as np
 from mujoco import rollout as mj_rollout
 from numpy.typing import ArrayLike, NDArray
 
+from sgim.config import coerce_fields
 from sgim.envs.base import Outcomes, Status, check_actions
 from sgim.envs.fishing import controller, warnings_capture
 from sgim.envs.fishing.model import (
@@ -145,23 +146,11 @@ class FishingRod:
     _ctrl_buf: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        for key in ("noise", "time_limit", "timestep", "kp", "kv", "windup"):
-            val = getattr(self, key)
-            if isinstance(val, bool) or not isinstance(val, int | float) or not math.isfinite(val):
-                raise ValueError(f"{key} must be a finite number, got {val!r}")
-            setattr(self, key, float(val))
+        coerce_fields(self)  # types, from the annotations; the ranges below
         if self.noise < 0:
             raise ValueError(f"noise must be >= 0, got {self.noise}")
-        threads = self.threads
-        if (
-            isinstance(threads, bool)
-            or not isinstance(threads, int | float)
-            or not math.isfinite(threads)
-            or threads < 1
-            or int(threads) != threads
-        ):
-            raise ValueError(f"threads must be a positive integer, got {threads!r}")
-        self.threads = int(self.threads)
+        if self.threads < 1:
+            raise ValueError(f"threads must be a positive integer, got {self.threads}")
         if self.time_limit <= 0:
             raise ValueError(f"time_limit must be > 0 s, got {self.time_limit}")
         if not 0 < self.timestep <= 0.1:
@@ -172,19 +161,11 @@ class FishingRod:
             raise ValueError(f"windup must be > 0 s, got {self.windup}")
         if self.line not in LINE_DESIGNS:
             raise ValueError(f"line must be one of {LINE_DESIGNS}, got {self.line!r}")
-        if self.rest is None:
-            rest = controller.REST.copy()
-        else:
-            try:
-                rest = np.asarray(self.rest, dtype=float)
-            except (TypeError, ValueError):
-                raise ValueError(
-                    f"rest must be {N_JOINTS} joint angles, got {self.rest!r}"
-                ) from None
-            if rest.shape != (N_JOINTS,) or not np.all(np.isfinite(rest)):
-                raise ValueError(f"rest must be {N_JOINTS} finite joint angles, got {self.rest!r}")
-            self.rest = [float(x) for x in rest]
-        self._rest_q = rest
+        if self.rest is not None and len(self.rest) != N_JOINTS:
+            raise ValueError(f"rest must be {N_JOINTS} joint angles, got {self.rest!r}")
+        self._rest_q = (
+            controller.REST.copy() if self.rest is None else np.array(self.rest, dtype=float)
+        )
         self._build()
 
     # -- construction -------------------------------------------------------------------------
