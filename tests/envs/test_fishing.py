@@ -5,12 +5,20 @@ from __future__ import annotations
 import pickle
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 
 import sgim.envs.fishing.env as fishing_env
 from sgim.envs import Environment, Status, make_env
-from sgim.envs.fishing import FishingRod, RenderError, controller, normalise, render_cast
+from sgim.envs.fishing import (
+    FishingRod,
+    RenderError,
+    controller,
+    normalise,
+    render_cast,
+    warnings_capture,
+)
 from sgim.envs.fishing.model import N_JOINTS
 
 FLIPPED_REST = [0.0, -0.6, 0.3, float(np.pi), 0.8, 0.0]  # default posture with the forearm rolled
@@ -242,6 +250,21 @@ def test_bad_parameters_raise(kwargs: dict[str, object]) -> None:
         FishingRod(**kwargs)  # type: ignore[arg-type]
 
 
+@pytest.mark.parametrize(
+    ("params", "message"),
+    [
+        ({"noise": "x"}, r"^env_params.noise: expected a number, got 'x'$"),
+        ({"threads": 2.0}, r"^env_params.threads: expected an integer, got 2.0$"),
+        ({"rest": [0.0, "up", 0.0, 0.0, 0.0, 0.0]}, r"^env_params.rest: expected a number"),
+        ({"line": 3}, r"^env_params.line: expected a string, got 3$"),
+        ({"timestep": 0.5}, r"^env_params: timestep must be in \(0, 0.1\] s, got 0.5$"),
+    ],
+)
+def test_make_env_names_the_bad_parameter(params: dict[str, object], message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        make_env("fishing", **params)  # rejected before MuJoCo builds anything
+
+
 def test_make_env_params_and_pickle_round_trip(actions: np.ndarray) -> None:
     env = make_env("fishing", threads=2, noise=0.03, rest=[0.0, -0.6, 0.3, 0.0, -0.8, 0.1])
     assert isinstance(env, FishingRod) and env.name == "fishing"
@@ -312,3 +335,15 @@ def test_render_error_without_backend(
     with pytest.raises(RenderError, match="libosmesa6"):
         render_cast(np.zeros(24), tmp_path / "x.png", env=env)
     assert issubclass(RenderError, RuntimeError)
+
+
+def test_warning_capture_stacks_handlers_and_restores_the_callback() -> None:
+    before = mujoco.get_mju_user_warning()
+    outer: list[str] = []
+    inner: list[str] = []
+    with warnings_capture.captured(outer.append):
+        with warnings_capture.captured(inner.append):
+            mujoco.get_mju_user_warning()("both")  # MuJoCo calls the installed callback
+        mujoco.get_mju_user_warning()("outer only")
+    assert outer == ["both", "outer only"] and inner == ["both"]
+    assert mujoco.get_mju_user_warning() is before

@@ -33,7 +33,6 @@ from __future__ import annotations
 import contextlib
 import math
 import threading
-from collections.abc import Iterator
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -42,8 +41,9 @@ import numpy as np
 from mujoco import rollout as mj_rollout
 from numpy.typing import ArrayLike, NDArray
 
+from sgim.config import coerce_fields
 from sgim.envs.base import Outcomes, Status, check_actions
-from sgim.envs.fishing import controller
+from sgim.envs.fishing import controller, warnings_capture
 from sgim.envs.fishing.model import (
     JOINT_NAMES,
     KP,
@@ -146,23 +146,11 @@ class FishingRod:
     _ctrl_buf: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        for key in ("noise", "time_limit", "timestep", "kp", "kv", "windup"):
-            val = getattr(self, key)
-            if isinstance(val, bool) or not isinstance(val, int | float) or not math.isfinite(val):
-                raise ValueError(f"{key} must be a finite number, got {val!r}")
-            setattr(self, key, float(val))
+        coerce_fields(self)  # types, from the annotations; the ranges below
         if self.noise < 0:
             raise ValueError(f"noise must be >= 0, got {self.noise}")
-        threads = self.threads
-        if (
-            isinstance(threads, bool)
-            or not isinstance(threads, int | float)
-            or not math.isfinite(threads)
-            or threads < 1
-            or int(threads) != threads
-        ):
-            raise ValueError(f"threads must be a positive integer, got {threads!r}")
-        self.threads = int(self.threads)
+        if self.threads < 1:
+            raise ValueError(f"threads must be a positive integer, got {self.threads}")
         if self.time_limit <= 0:
             raise ValueError(f"time_limit must be > 0 s, got {self.time_limit}")
         if not 0 < self.timestep <= 0.1:
@@ -173,19 +161,11 @@ class FishingRod:
             raise ValueError(f"windup must be > 0 s, got {self.windup}")
         if self.line not in LINE_DESIGNS:
             raise ValueError(f"line must be one of {LINE_DESIGNS}, got {self.line!r}")
-        if self.rest is None:
-            rest = controller.REST.copy()
-        else:
-            try:
-                rest = np.asarray(self.rest, dtype=float)
-            except (TypeError, ValueError):
-                raise ValueError(
-                    f"rest must be {N_JOINTS} joint angles, got {self.rest!r}"
-                ) from None
-            if rest.shape != (N_JOINTS,) or not np.all(np.isfinite(rest)):
-                raise ValueError(f"rest must be {N_JOINTS} finite joint angles, got {self.rest!r}")
-            self.rest = [float(x) for x in rest]
-        self._rest_q = rest
+        if self.rest is not None and len(self.rest) != N_JOINTS:
+            raise ValueError(f"rest must be {N_JOINTS} joint angles, got {self.rest!r}")
+        self._rest_q = (
+            controller.REST.copy() if self.rest is None else np.array(self.rest, dtype=float)
+        )
         self._build()
 
     # -- construction -------------------------------------------------------------------------
@@ -253,25 +233,14 @@ class FishingRod:
         self._start_status, self._start_problem = status, problem
         self._rest_xy = normalise(hook[:2] if np.all(np.isfinite(hook)) else NORM_CENTRE)
 
-    @contextlib.contextmanager
-    def _captured_warnings(self) -> Iterator[None]:
-        """Route MuJoCo's warning messages to ``last_warning`` instead of stdout and a log file."""
+    def _captured_warnings(self) -> contextlib.AbstractContextManager[None]:
+        """Route MuJoCo's warning messages to ``last_warning`` instead of stdout and a log file
+        (``warnings_capture``: the callback is process-wide)."""
 
         def keep(msg: str) -> None:
             self.last_warning = str(msg)
 
-        with _WARNING_LOCK:
-            _WARNING_HANDLERS.append(keep)
-            if len(_WARNING_HANDLERS) == 1:
-                _SAVED_HANDLER[:] = [mujoco.get_mju_user_warning()]
-                mujoco.set_mju_user_warning(_dispatch_warning)
-        try:
-            yield
-        finally:
-            with _WARNING_LOCK:
-                _WARNING_HANDLERS.remove(keep)
-                if not _WARNING_HANDLERS:
-                    mujoco.set_mju_user_warning(_SAVED_HANDLER[0])
+        return warnings_capture.captured(keep)
 
     # -- Environment protocol -----------------------------------------------------------------
 
@@ -620,16 +589,6 @@ def _hang_line(m: Any, d: Any) -> None:
             adr = int(m.jnt_qposadr[m.joint(name).id])
             d.qpos[adr : adr + 3] = tip - np.array([0.0, 0.0, seg * (i + 1)])
     mujoco.mj_kinematics(m, d)
-
-
-_WARNING_LOCK = threading.Lock()
-_WARNING_HANDLERS: list[Any] = []
-_SAVED_HANDLER: list[Any] = [None]
-
-
-def _dispatch_warning(msg: str) -> None:
-    for handler in list(_WARNING_HANDLERS):
-        handler(msg)
 
 
 def normalise(xy: ArrayLike) -> FloatArray:
