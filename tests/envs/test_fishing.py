@@ -312,3 +312,22 @@ def test_render_error_without_backend(
     with pytest.raises(RenderError, match="libosmesa6"):
         render_cast(np.zeros(24), tmp_path / "x.png", env=env)
     assert issubclass(RenderError, RuntimeError)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["x.jpg"], ["x.png", "--fps", "0"], ["x.gif", "--width", "0"], ["x.png", "--moment", "-1"]],
+)
+def test_module_entry_point_bad_options_exit_2(
+    argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``python -m sgim.envs.fishing``: a bad option is one message and exit code 2."""
+    from sgim.envs.fishing.render import main
+
+    argv = [str(tmp_path / argv[0]), *argv[1:]]
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and "Traceback" not in err
+    assert not any(tmp_path.iterdir())

@@ -12,8 +12,9 @@ docs/fishing.md "The line"):
   per cent longer;
 - ``"spring"``: the same particles, with dead-band tendon springs beyond the rest length (no
   constraint; stretches like a rubber band);
-- ``"chain"``: rigid links with two hinges each (exactly inextensible; unstable at a 2 ms step
-  unless the hinges get an armature comparable to the links' inertia).
+- ``"chain"``: rigid links with two hinges each (exactly inextensible; about half the casts
+  diverge at the default step unless the hinges get an armature comparable to the links'
+  inertia).
 
 Contacts (explicit ``<pair>``s, nothing else collides): every line point (and each chain link)
 against the pier, the arm's base and links, and the rod's segments (``CONTACT_MARGIN``); the

@@ -265,12 +265,15 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--height", type=int, default=480)
     args = parser.parse_args(argv)
     action = np.random.default_rng(args.seed).uniform(-1.0, 1.0, 24)
-    path = render_cast(
-        action,
-        args.out,
-        fps=args.fps,
-        width=args.width,
-        height=args.height,
-        moment=args.moment,
-    )
+    try:
+        path = render_cast(
+            action,
+            args.out,
+            fps=args.fps,
+            width=args.width,
+            height=args.height,
+            moment=args.moment,
+        )
+    except (ValueError, RenderError) as exc:  # a bad option or no backend: a message, exit 2
+        parser.exit(2, f"{parser.prog}: error: {exc}\n")
     print(path)
