@@ -347,3 +347,22 @@ def test_warning_capture_stacks_handlers_and_restores_the_callback() -> None:
         mujoco.get_mju_user_warning()("outer only")
     assert outer == ["both", "outer only"] and inner == ["both"]
     assert mujoco.get_mju_user_warning() is before
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [["x.jpg"], ["x.png", "--fps", "0"], ["x.gif", "--width", "0"], ["x.png", "--moment", "-1"]],
+)
+def test_module_entry_point_bad_options_exit_2(
+    argv: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``python -m sgim.envs.fishing``: a bad option is one message and exit code 2."""
+    from sgim.envs.fishing.render import main
+
+    argv = [str(tmp_path / argv[0]), *argv[1:]]
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "error:" in err and "Traceback" not in err
+    assert not any(tmp_path.iterdir())
