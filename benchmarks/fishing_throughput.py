@@ -33,7 +33,7 @@ from rich.table import Table
 from sgim.envs.fishing import FishingRod
 from sgim.io import atomic_write_json
 
-#: the paper protocol's number of casts (SPEC §8: 4 algorithms x 2 task spaces x >= 10 seeds x
+#: the paper protocol's number of casts (algorithms §8: 4 algorithms x 2 task spaces x >= 10 seeds x
 #: 5000 movements = 400k, plus evaluation casts, reachable-space and teaching-set construction)
 PROTOCOL_CASTS = 600_000
 

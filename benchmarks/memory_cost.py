@@ -1,11 +1,11 @@
-"""Per-call cost of the memory and the inverse model as the memory grows (SPEC §2).
+"""Per-call cost of the memory and the inverse model as the memory grows (algorithms §2).
 
 For each action dimension (PlanarArm with 24 and 50 joints, 2-D outcomes) the memory is filled
 with random actions and their noisy outcomes to each size, then a learner-like loop is timed:
 per movement one ``nearest_outcomes(goal, 1)``, one ``InverseModel.infer`` for the goal and one
 ``add`` of the executed pair (the action: the inferred one, or a random one with probability
-``min(1, D(y_c, y_g) / D(y_g, y_org))`` as in SPEC §2). Also timed: ``infer`` on a batch of 129
-goals (the evaluation), and the fill (inserting the random points). Goals are uniform in the
+``min(1, D(y_c, y_g) / D(y_g, y_org))`` as in algorithms §2). Also timed: ``infer`` on a batch
+of 129 goals (the evaluation), and the fill (inserting the random points). Goals are uniform in the
 outcome box ``[-1, 1]^2``. Times are CPU time of this process (``time.process_time``; robust to
 other load on a shared machine) and wall time, in microseconds per call.
 

@@ -1,4 +1,4 @@
-"""Sim and γ (SPEC §1): values, edge cases, shapes, bad input."""
+"""Sim and γ (algorithms §1): values, edge cases, shapes, bad input."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The SAGG-RIAC interest model (SPEC §3): interest, split, goal selection, invariants, state."""
+"""The SAGG-RIAC interest model (algorithms §3): interest, split, goal selection, state."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Inverse model (SPEC §2): recovery on a smooth map, reliability, coefficients, validation."""
+"""Inverse model (algorithms §2): recovery on a smooth map, reliability, coefficients, checks."""
 
 from __future__ import annotations
 

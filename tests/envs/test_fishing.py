@@ -1,4 +1,4 @@
-"""Tests of the MuJoCo fishing-rod environment (SPEC §7, docs/fishing.md)."""
+"""Tests of the MuJoCo fishing-rod environment (algorithms §7, docs/fishing.md)."""
 
 from __future__ import annotations
 

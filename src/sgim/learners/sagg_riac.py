@@ -32,6 +32,7 @@ from sgim.learners.base import (
 from sgim.lowlevel import LOW_LEVELS, LocalParams, LowLevelKind, exploration_probability, reach
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
+from sgim.types import SAGG_RIAC
 
 
 @dataclass(frozen=True)
@@ -61,7 +62,7 @@ class SaggRiacParams:
 class SaggRiac:
     """The SAGG-RIAC learner (one goal, one movement per ``ask``)."""
 
-    name = "sagg-riac"
+    name = SAGG_RIAC
 
     def __init__(
         self,
