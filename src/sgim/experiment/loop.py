@@ -74,8 +74,11 @@ RUN_LOCK_FILE = ".run.lock"
 #: stay far from float overflow (1e308), so nearest-neighbour search and errors stay finite
 MAX_COORDINATE = 1e100
 
+#: side multiplier of the large task space around the outcome box (algorithms §8); the one
+#: source of the paper's 20x factor (``Preset.large_scale`` defaults to it)
+LARGE_TASK_SPACE_SCALE = 20.0
 #: default side multipliers of the task space around the outcome box (algorithms §8)
-TASK_SPACE_SCALES = {"small": 1.0, "large": 20.0}
+TASK_SPACE_SCALES = {"small": 1.0, "large": LARGE_TASK_SPACE_SCALE}
 
 
 @dataclass(frozen=True)

@@ -24,7 +24,7 @@ from typing import Any, Literal
 import numpy as np
 
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
-from sgim.experiment.loop import RunConfig
+from sgim.experiment.loop import LARGE_TASK_SPACE_SCALE, RunConfig
 from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
 from sgim.sweep.records import RUNS_DIR
 from sgim.teaching.teachers import (  # teaching learners' teacher.period is the preset's demo_every
@@ -73,7 +73,7 @@ class Preset:
     demo_every: int = 150
     root_seed: int = 2011
     #: side multiplier of the large task space (algorithms §8 default 20)
-    large_scale: float = 20.0
+    large_scale: float = LARGE_TASK_SPACE_SCALE
     learner_params: dict[str, Any] = field(default_factory=dict)
     teacher: dict[str, Any] = field(default_factory=dict)
     benchmark: str | None = None
