@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike
 
 from sgim.types import FloatArray
 
-__all__ = ["competence", "similarity"]
+__all__ = ["check_eps_sim", "competence", "similarity"]
 
 
 def _as_points(name: str, value: ArrayLike) -> FloatArray:
@@ -59,6 +59,17 @@ def similarity(goals: ArrayLike, outcomes: ArrayLike, rest: ArrayLike) -> FloatA
     return sim
 
 
+def check_eps_sim(eps_sim: float) -> float:
+    """``eps_sim`` as a float, or ``ValueError`` naming it unless it is in ``[-1, 0]``.
+
+    The one check of the tolerance, shared by :func:`competence` and every learner's parameters.
+    """
+    eps = float(eps_sim)
+    if not (math.isfinite(eps) and -1.0 <= eps <= 0.0):
+        raise ValueError(f"eps_sim must be in [-1, 0], got {eps_sim!r}")
+    return eps
+
+
 def competence(
     goals: ArrayLike, outcomes: ArrayLike, rest: ArrayLike, *, eps_sim: float = -0.05
 ) -> FloatArray:
@@ -68,9 +79,7 @@ def competence(
     ``eps_sim`` is the tolerance: an attempt with ``Sim > eps_sim`` counts as reached (``γ = 0``).
     The paper requires ``eps_sim < 0``; ``[-1, 0]`` is accepted (``0``: no tolerance).
     """
-    eps = float(eps_sim)
-    if not (math.isfinite(eps) and -1.0 <= eps <= 0.0):
-        raise ValueError(f"eps_sim must be in [-1, 0], got {eps_sim!r}")
+    eps = check_eps_sim(eps_sim)
     sim = similarity(goals, outcomes, rest)
     gamma: FloatArray = np.asarray(np.where(sim <= eps, sim, 0.0), dtype=float)
     return gamma

@@ -17,6 +17,7 @@ from typing import Any
 
 import numpy as np
 
+from sgim.competence import check_eps_sim
 from sgim.envs.base import Outcomes
 from sgim.interest import GoalMode, InterestModel, InterestParams
 from sgim.inverse import InverseModel
@@ -53,8 +54,7 @@ class SaggRiacParams:
             raise ValueError(
                 f"low_level must be one of {', '.join(LOW_LEVELS)}, got {self.low_level!r}"
             )
-        if not -1.0 <= self.eps_sim <= 0.0:
-            raise ValueError(f"eps_sim must be in [-1, 0], got {self.eps_sim}")
+        check_eps_sim(self.eps_sim)
         if not self.explore_scale >= 0.0:
             raise ValueError(f"explore_scale must be >= 0, got {self.explore_scale}")
 

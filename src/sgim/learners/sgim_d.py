@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from sgim.competence import competence
+from sgim.competence import check_eps_sim, competence
 from sgim.config import ConfigError, build_dataclass
 from sgim.envs.base import Outcomes
 from sgim.interest import GoalMode, InterestModel
@@ -109,8 +109,7 @@ class DemosOnlyParams:
     epsilon: float = 0.05
 
     def __post_init__(self) -> None:
-        if not -1.0 <= self.eps_sim <= 0.0:
-            raise ValueError(f"eps_sim must be in [-1, 0], got {self.eps_sim}")
+        check_eps_sim(self.eps_sim)
         _check_imitation(self.imitations, self.epsilon)
 
 
