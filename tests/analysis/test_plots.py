@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import sys
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
@@ -123,14 +122,6 @@ def test_f4_draws_the_benchmark_goals() -> None:
     ax = plots.plot_sets_map(bench)
     offsets = [c.get_offsets() for c in ax.collections if len(c.get_offsets()) == len(bench.goals)]
     assert any(np.allclose(o, bench.goals) for o in offsets)
-
-
-def test_f4_fallback_without_the_sets_plot(monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setitem(sys.modules, "sgim.analysis.plots_sets", None)  # import fails
-    bench = _bench()
-    ax = plots.plot_sets_map(bench)
-    assert np.allclose(ax.collections[0].get_offsets(), bench.goals)
-    assert ax.get_title() == "F4: benchmark and teaching sets"
 
 
 def test_figures_from_saved_runs(sweep: Path) -> None:

@@ -25,6 +25,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from numpy.typing import NDArray
 
+from sgim.analysis.plots_sets import plot_sets
 from sgim.analysis.statistics import mean_ci
 from sgim.sets.data import BenchmarkSet, TeachingSet
 from sgim.spaces import Box, FloatArray
@@ -238,19 +239,10 @@ def plot_sets_map(
     reachable: FloatArray | None = None,
     ax: Axes | None = None,
 ) -> Axes:
-    """F4: the benchmark and teaching sets, drawn by ``sgim.analysis.plots_sets.plot_sets``; if
-    that module is missing, the benchmark goals and occupied cells only (``teaching`` ignored)."""
+    """F4: the benchmark and teaching sets, drawn by ``sgim.analysis.plots_sets.plot_sets``."""
     if ax is None:
         ax = _new_figure(6, 4.5).subplots()
-    try:
-        from sgim.analysis.plots_sets import plot_sets
-    except ImportError:
-        g = benchmark.goals
-        ax.scatter(g[:, 0], g[:, 1], s=9, c="tab:blue", label=f"benchmark ({len(g)} goals)")
-        ax.set_aspect("equal")
-        ax.legend(fontsize=8)
-    else:
-        plot_sets(benchmark, teaching, reachable, ax=ax)
+    plot_sets(benchmark, teaching, reachable, ax=ax)
     ax.set_title("F4: benchmark and teaching sets")
     return ax
 

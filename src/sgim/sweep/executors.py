@@ -14,6 +14,8 @@ from concurrent.futures import Executor, ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
+from threadpoolctl import threadpool_limits
+
 from sgim.config import ConfigError
 
 #: environment variables that cap the threads of BLAS/OpenMP libraries in worker processes
@@ -30,17 +32,13 @@ THREAD_ENV_VARS = (
 def pin_threads() -> None:
     """Cap BLAS/OpenMP threads to 1 in this process (process-pool initializer).
 
-    Sets the usual environment variables (read by libraries loaded later and by subprocesses) and,
-    if ``threadpoolctl`` is installed, limits the pools of libraries already loaded. The process
+    Sets the usual environment variables (read by libraries loaded later and by subprocesses) and
+    limits the pools of libraries already loaded (``threadpoolctl``). The process
     pool also starts its workers with these variables set (``local_executor``), so that BLAS reads
     them when numpy is first imported.
     """
     for var in THREAD_ENV_VARS:
         os.environ[var] = "1"
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:
-        return
     threadpool_limits(1)
 
 

@@ -18,6 +18,7 @@ from typing import Any
 import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from PIL import Image
 
 from sgim.envs.base import Status
 from sgim.envs.fishing.model import ROD_SEGMENTS
@@ -232,10 +233,6 @@ def _set(model: Any, data: Any, qpos: NDArray[np.float64]) -> None:
 
 
 def _write(frames: list[NDArray[np.uint8]], path: Path, fps: int) -> None:
-    try:
-        from PIL import Image
-    except ImportError as exc:  # pragma: no cover - Pillow comes with matplotlib
-        raise RenderError("writing images needs Pillow: `pip install pillow`") from exc
     images = [Image.fromarray(f) for f in frames]
     buf = io.BytesIO()
     if path.suffix.lower() == ".png":
