@@ -29,7 +29,7 @@ import dataclasses
 import io
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
@@ -57,7 +57,7 @@ from sgim.io import (
     writable_dir_problem,
 )
 from sgim.learners import LearnerContext, make_learner
-from sgim.learners.base import Learner, Proposal, rng_state, set_rng_state
+from sgim.learners.base import Learner, Proposal, Teacher, rng_state, set_rng_state
 from sgim.provenance import git_revision, versions
 from sgim.sets.data import BenchmarkSet, default_benchmark
 from sgim.spaces import Box, FloatArray
@@ -221,7 +221,9 @@ def _check_coordinates(name: str, *arrays: Any, what: str = "") -> None:
         )
 
 
-def _make_teacher(config: RunConfig, env: Environment, rng: np.random.Generator) -> Any:
+def _make_teacher(
+    config: RunConfig, env: Environment, rng: np.random.Generator
+) -> Teacher | Mapping[str, Teacher] | None:
     """The teacher of learners that take demonstrations (``sgim.teaching``), the named
     teachers of an active learner, else None."""
     from sgim.teaching.teachers import ACTIVE_LEARNERS, make_teacher, make_teachers

@@ -8,7 +8,7 @@ competence of each attempt (NaN where a movement had no goal).
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol, runtime_checkable
 
@@ -16,6 +16,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from sgim.competence import competence
+from sgim.config import ConfigError
 from sgim.envs.base import Outcomes
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
@@ -61,6 +62,38 @@ class Proposal:
 
 
 @runtime_checkable
+class Teacher(Protocol):
+    """Gives demonstrations: when the learner's schedule says one is due (``demonstrate``, SGIM-D)
+    or when the learner asks about a goal (``request``, ``sgim-acts``)."""
+
+    #: movements between two demonstrations (paper: 150)
+    period: int
+    #: the movement count at which the first demonstration is given
+    first: int
+    #: what one demonstration costs the learner, in units of one movement (``sgim-acts``)
+    cost: float
+    #: most demonstrations it gives (None: no limit); then it refuses
+    budget: int | None
+    #: demonstrations given so far
+    given: int
+    #: False for an outcome-only teacher: its demonstrations carry no action
+    gives_actions: bool
+
+    def demonstrate(self, memory: Memory) -> Demonstration | None:
+        """The next demonstration, seeing the learner's memory; None when it has none to give."""
+        ...
+
+    def request(self, goal: FloatArray, memory: Memory) -> Demonstration | None:
+        """A demonstration for ``goal``: the known one whose outcome is nearest to it; None when
+        out of budget (a refusal)."""
+        ...
+
+    def state(self) -> dict[str, Any]: ...
+
+    def load_state(self, state: dict[str, Any]) -> None: ...
+
+
+@runtime_checkable
 class Learner(Protocol):
     """An ask/tell learner of an inverse model ``y -> a``."""
 
@@ -88,8 +121,24 @@ class LearnerContext:
     task_space: Box
     rest_outcome: FloatArray
     rng: np.random.Generator
-    #: the teacher for learners that take demonstrations (``sgim.teaching.teachers``), else None
-    teacher: Any = None
+    #: who teaches (``sgim.teaching.teachers``): one ``Teacher`` for the learners it interrupts on
+    #: its schedule (SGIM-D, demos-only), named teachers for an active learner (``sgim-acts``),
+    #: else None; a learner reads it through ``one_teacher`` or ``named_teachers``
+    teacher: Teacher | Mapping[str, Teacher] | None = None
+
+    def one_teacher(self) -> Teacher | None:
+        """``teacher`` for a learner taught by one teacher; ``ConfigError`` for named ones."""
+        if isinstance(self.teacher, Mapping):
+            raise ConfigError(
+                f"teacher: this learner takes one teacher, got named teachers {list(self.teacher)}"
+            )
+        return self.teacher
+
+    def named_teachers(self) -> Mapping[str, Teacher] | None:
+        """``teacher`` for a learner that asks named teachers; ``ConfigError`` for a single one."""
+        if self.teacher is None or isinstance(self.teacher, Mapping):
+            return self.teacher
+        raise ConfigError("teacher: this learner takes named teachers (teacher.<name>.<option>)")
 
 
 LearnerFactory = Callable[[LearnerContext, dict[str, Any]], Learner]

@@ -49,7 +49,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -64,6 +64,7 @@ from sgim.learners.base import (
     LearnerFactory,
     Proposal,
     Strategy,
+    Teacher,
     codes,
 )
 from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
@@ -71,9 +72,6 @@ from sgim.learners.sgim_d import imitation_variations
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 from sgim.types import SGIM_ACTS
-
-if TYPE_CHECKING:
-    from sgim.teaching.teachers import Teacher
 
 __all__ = [
     "FACTORIES",
@@ -526,7 +524,7 @@ def _sgim_acts(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
         task_space=ctx.task_space,
         rest_outcome=ctx.rest_outcome,
         rng=ctx.rng,
-        teachers=ctx.teacher,
+        teachers=ctx.named_teachers(),
         params=p,
     )
 

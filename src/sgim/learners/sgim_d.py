@@ -31,7 +31,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 
@@ -47,6 +47,7 @@ from sgim.learners.base import (
     LearnerFactory,
     Proposal,
     Strategy,
+    Teacher,
     attempt_competences,
     codes,
     no_goals,
@@ -58,9 +59,6 @@ from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 from sgim.types import DEMOS_ONLY, SGIM_D
-
-if TYPE_CHECKING:
-    from sgim.teaching.teachers import Teacher
 
 __all__ = [
     "FACTORIES",
@@ -428,7 +426,7 @@ def _sgim_d(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
         task_space=ctx.task_space,
         rest_outcome=ctx.rest_outcome,
         rng=ctx.rng,
-        teacher=ctx.teacher,
+        teacher=ctx.one_teacher(),
         params=p,
     )
 
@@ -440,7 +438,7 @@ def _demos_only(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
         n_outcomes=ctx.task_space.dim,
         rest_outcome=ctx.rest_outcome,
         rng=ctx.rng,
-        teacher=ctx.teacher,
+        teacher=ctx.one_teacher(),
         params=p,
     )
 

@@ -42,14 +42,19 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, Protocol, runtime_checkable
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from sgim.config import ConfigError, build_dataclass
 from sgim.envs.base import Environment
-from sgim.learners.base import Demonstration, rng_state, set_rng_state
+from sgim.learners.base import (  # Teacher: re-exported, the protocol lives with the learners
+    Demonstration,
+    Teacher,
+    rng_state,
+    set_rng_state,
+)
 from sgim.memory import Memory
 from sgim.sets.data import TEACHING_GRID, TeachingSet, default_teaching
 from sgim.spaces import Box, FloatArray
@@ -75,38 +80,6 @@ TEACHING_LEARNERS: frozenset[str] = frozenset({SGIM_D, DEMOS_ONLY})
 ACTIVE_LEARNERS: frozenset[str] = frozenset({SGIM_ACTS})
 
 Choice = Literal["unreached", "random", "cycle"]
-
-
-@runtime_checkable
-class Teacher(Protocol):
-    """Gives demonstrations: when the learner's schedule says one is due (``demonstrate``, SGIM-D)
-    or when the learner asks about a goal (``request``, ``sgim-acts``)."""
-
-    #: movements between two demonstrations (paper: 150)
-    period: int
-    #: the movement count at which the first demonstration is given
-    first: int
-    #: what one demonstration costs the learner, in units of one movement (``sgim-acts``)
-    cost: float
-    #: most demonstrations it gives (None: no limit); then it refuses
-    budget: int | None
-    #: demonstrations given so far
-    given: int
-    #: False for an outcome-only teacher: its demonstrations carry no action
-    gives_actions: bool
-
-    def demonstrate(self, memory: Memory) -> Demonstration | None:
-        """The next demonstration, seeing the learner's memory; None when it has none to give."""
-        ...
-
-    def request(self, goal: FloatArray, memory: Memory) -> Demonstration | None:
-        """A demonstration for ``goal``: the known one whose outcome is nearest to it; None when
-        out of budget (a refusal)."""
-        ...
-
-    def state(self) -> dict[str, Any]: ...
-
-    def load_state(self, state: dict[str, Any]) -> None: ...
 
 
 def reached_mask(memory: Memory, targets: FloatArray, radius: FloatArray) -> np.ndarray:
