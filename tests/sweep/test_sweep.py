@@ -20,6 +20,7 @@ from typer.testing import CliRunner
 from sgim.config import ConfigError
 from sgim.sweep import PRESETS, Preset, load_runs, run_one, run_seed, run_sweep
 from sgim.sweep.records import LOCK_FILE, SWEEP_FILE
+from sgim.types import RANDOM, SGIM_D
 
 #: a sweep of 6 runs on the arm, a few seconds in all
 TINY = Preset(
@@ -135,6 +136,7 @@ def test_presets_are_data() -> None:
         ({"task_spaces": ["medium"]}, "task_spaces"),
         ({"teacher": {"period": 7}}, "teacher.period"),
         ({"learner_params": {"sagg-riac": 3}}, "learner_params.sagg-riac"),
+        ({"learner_params": {"sagg_riac": {"explore_scale": 3}}}, "learner_params.sagg_riac"),
         ({"no_such_field": 1}, "no_such_field"),
         ({"skip": ["random-medium"]}, "skip"),
     ],
@@ -142,6 +144,20 @@ def test_presets_are_data() -> None:
 def test_bad_presets_name_the_field(change: dict[str, object], field: str) -> None:
     with pytest.raises(ConfigError, match=field):
         Preset.from_dict({**TINY.to_dict(), **change})
+
+
+def test_learner_params_keys_are_learners_or_variants() -> None:
+    with pytest.raises(ConfigError, match=r"learner_params\.sagg_riac: .*known: .*sagg-riac"):
+        TINY.replace(learner_params={"sagg_riac": {"explore_scale": 3.0}})
+    # a learner the preset does not run keeps its table (``--learners`` subsets a preset)
+    assert PRESETS["paper-as-written"].replace(learners=[RANDOM]).conditions[0][0] == RANDOM
+    p = PRESETS["teachers"].replace(
+        learner_params={SGIM_D: {"epsilon": 0.1}, "sgim-d-A": {"imitations": 3}}
+    )
+    params = {s.learner: s.config.learner_params for s in p.run_specs()}
+    assert params[SGIM_D] == {"epsilon": 0.1}
+    assert params["sgim-d-A"] == {"epsilon": 0.1, "imitations": 3}
+    assert params["sgim-d-B"] == {"epsilon": 0.1}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -403,6 +419,10 @@ def test_cli_exit_codes(tmp_path: Path) -> None:
     ]
     res = runner.invoke(_app(), [*args, "--set", "learner_params.sagg-riac.bogus=1"])  # type: ignore[arg-type]
     assert isinstance(res.exception, ConfigError) and "bogus" in str(res.exception)
+    typo = ["--set", "learner_params.sagg_riac.explore_scale=3"]
+    res = runner.invoke(_app(), [*args, *typo])  # type: ignore[arg-type]
+    assert isinstance(res.exception, ConfigError)
+    assert "learner_params.sagg_riac" in str(res.exception)
     assert not (tmp_path / "f").exists()  # checked before anything is written
     junk = tmp_path / "f" / "runs" / "sagg-riac-small" / "seed-0"
     junk.mkdir(parents=True)

@@ -25,6 +25,7 @@ import numpy as np
 
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
 from sgim.experiment.loop import LARGE_TASK_SPACE_SCALE, RunConfig
+from sgim.learners.registry import LEARNERS
 from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
 from sgim.sweep.records import RUNS_DIR
 from sgim.teaching.teachers import (  # teaching learners' teacher.period is the preset's demo_every
@@ -55,7 +56,8 @@ def run_seed(root_seed: int, condition: str, k: int) -> int:
 class Preset:
     """The protocol of a sweep (algorithms §8), as data; load/override it with :meth:`from_dict`.
 
-    ``learner_params`` maps a learner name to its hyperparameters; ``teacher`` (see
+    ``learner_params`` maps a learner name (or a variant's label: then only that variant) to its
+    hyperparameters, and refuses other keys; ``teacher`` (see
     ``sgim.teaching.teachers.TeacherParams``) goes to the learners that take demonstrations, with
     ``period = demo_every`` (the paper's ``P = 150``).
     """
@@ -123,7 +125,14 @@ class Preset:
             unknown_keys = set(v) - {"learner", "teacher", "learner_params"}
             if unknown_keys:
                 raise ConfigError(f"variants.{label}: unknown key(s) {sorted(unknown_keys)}")
+        # any registered learner (a ``--learners`` subset keeps the others' tables) or a variant
+        known = [*LEARNERS, *(label for label in self.variants if label not in LEARNERS)]
         for key, value in self.learner_params.items():
+            if key not in known:
+                raise ConfigError(
+                    f"learner_params.{key}: not a learner or variant name; known: "
+                    f"{', '.join(known)}"
+                )
             if not isinstance(value, dict):
                 raise ConfigError(
                     f"learner_params.{key}: expected a table of parameters for learner {key!r}, "
@@ -176,7 +185,13 @@ class Preset:
         """The run of ``label`` (a learner or a variant's name) in ``task_space``."""
         variant = self.variants.get(label, {})
         learner = str(variant.get("learner", label))
-        params = {**self.learner_params.get(learner, {}), **variant.get("learner_params", {})}
+        # the learner's table, then the variant label's (if it has one), then the variant's own
+        own = self.learner_params.get(label, {}) if label != learner else {}
+        params = {
+            **self.learner_params.get(learner, {}),
+            **own,
+            **variant.get("learner_params", {}),
+        }
         teacher: dict[str, Any] = dict(variant.get("teacher", self.teacher))
         if learner in TEACHING_LEARNERS:
             teacher = {**teacher, "period": self.demo_every}
