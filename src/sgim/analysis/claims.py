@@ -353,8 +353,8 @@ def claim_c3(g: _Groups) -> Claim:
         f"region ({centre[0]:.2f}, {centre[1]:.2f}) r={_fmt(radius)}"
         f"{' (defined on the tested random runs)' if circular else ''}: share of outcomes "
         f"SGIM-D {_fmt(t_r.mean_a)}, random {_fmt(t_r.mean_b)} ({_p(t_r)}), SAGG-RIAC "
-        f"{_fmt(t_s.mean_b)} ({_p(t_s)}); runs reaching it {reached('sgim-d'):.0%} / "
-        f"{reached('random'):.0%} / {reached('sagg-riac'):.0%}"
+        f"{_fmt(t_s.mean_b)} ({_p(t_s)}); runs reaching it {reached(SGIM_D):.0%} / "
+        f"{reached(RANDOM):.0%} / {reached(SAGG_RIAC):.0%}"
     )
     return Claim(
         "C3",

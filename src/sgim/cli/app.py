@@ -25,6 +25,8 @@ from rich.table import Table
 from sgim.cli.sets import sets_app
 from sgim.cli.sweep import register
 from sgim.config import ConfigError, load_toml, merge, parse_assignments
+from sgim.envs import ENV_NAMES  # the help lists the names the code accepts
+from sgim.learners.registry import LEARNERS
 
 app = typer.Typer(
     name="sgim",
@@ -48,12 +50,8 @@ def fail(message: str) -> None:
 @app.command("run")
 def run_command(
     out: Annotated[Path, typer.Option("--out", "-o", help="Run directory to create or resume.")],
-    env: Annotated[
-        str | None, typer.Option(help="Environment: arm, arm3, arm7, arm50, fishing, rare.")
-    ] = None,
-    learner: Annotated[
-        str | None, typer.Option(help="Learner: random, sagg-riac, sgim-d, demos-only, sgim-acts.")
-    ] = None,
+    env: Annotated[str | None, typer.Option(help=f"Environment: {', '.join(ENV_NAMES)}.")] = None,
+    learner: Annotated[str | None, typer.Option(help=f"Learner: {', '.join(LEARNERS)}.")] = None,
     movements: Annotated[int | None, typer.Option(help="Movement budget.")] = None,
     eval_every: Annotated[int | None, typer.Option(help="Evaluate every N movements.")] = None,
     seed: Annotated[int | None, typer.Option(help="Seed of the run.")] = None,

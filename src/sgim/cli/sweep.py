@@ -97,7 +97,7 @@ def reproduce_command(
         str | None, typer.Option(help="Environment (fishing, arm3, arm50, ...).")
     ] = None,
     learners: Annotated[
-        str | None, typer.Option(help="Comma-separated learners (default: all four).")
+        str | None, typer.Option(help="Comma-separated learners (default: the preset's).")
     ] = None,
     task_spaces: Annotated[str | None, typer.Option(help="Comma-separated: small,large.")] = None,
     root_seed: Annotated[int | None, typer.Option(help="Root of every run's seed.")] = None,
@@ -113,7 +113,7 @@ def reproduce_command(
     report: Annotated[bool, typer.Option(help="Build report.html and summary.csv.")] = True,
     quiet: Annotated[bool, typer.Option(help="No progress display.")] = False,
 ) -> None:
-    """Run {random, SAGG-RIAC, SGIM-D, demos-only} x {small, large} x seeds, then the report."""
+    """Run a preset's learners x task spaces x seeds, then the report."""
     from sgim.io import writable_dir_problem
     from sgim.sweep.executors import check_scheduler_address, dask_executor, tls_security
     from sgim.sweep.runner import run_sweep
