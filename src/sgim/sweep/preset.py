@@ -30,6 +30,7 @@ from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
 from sgim.sweep.records import RUNS_DIR
 from sgim.teaching.teachers import (  # teaching learners' teacher.period is the preset's demo_every
     ACTIVE_LEARNERS,
+    DEMO_PERIOD,
     TEACHING_LEARNERS,
 )
 from sgim.types import DEMOS_ONLY, GOAL_RANDOM, RANDOM, SAGG_RIAC, SGIM_ACTS, SGIM_D
@@ -72,7 +73,7 @@ class Preset:
     movements: int = 5000
     eval_every: int = 250
     #: movements between demonstrations for teaching learners (paper: 150)
-    demo_every: int = 150
+    demo_every: int = DEMO_PERIOD
     root_seed: int = 2011
     #: side multiplier of the large task space (algorithms §8 default 20)
     large_scale: float = LARGE_TASK_SPACE_SCALE

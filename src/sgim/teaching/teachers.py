@@ -62,6 +62,7 @@ from sgim.types import DEMOS_ONLY, SGIM_ACTS, SGIM_D
 
 __all__ = [
     "ACTIVE_LEARNERS",
+    "DEMO_PERIOD",
     "TEACHING_LEARNERS",
     "FileTeacher",
     "Knowledge",
@@ -74,6 +75,9 @@ __all__ = [
     "reached_mask",
 ]
 
+#: movements between two demonstrations by default (paper §5.1: ``P = 150``); the one source of
+#: the teachers' ``period`` and ``Preset.demo_every`` defaults
+DEMO_PERIOD = 150
 #: learners interrupted by one teacher on its schedule (``teacher.period``)
 TEACHING_LEARNERS: frozenset[str] = frozenset({SGIM_D, DEMOS_ONLY})
 #: learners that ask named teachers when they choose (``make_teachers``)
@@ -237,7 +241,7 @@ class ScriptedTeacher(_Chooser):
         teaching: TeachingSet,
         rng: np.random.Generator,
         *,
-        period: int = 150,
+        period: int = DEMO_PERIOD,
         first: int = 0,
         choice: Choice = "unreached",
         radius: float | None = None,
@@ -268,7 +272,7 @@ class FileTeacher(_Chooser):
         rng: np.random.Generator,
         *,
         radius: float,
-        period: int = 150,
+        period: int = DEMO_PERIOD,
         first: int = 0,
         choice: Choice = "cycle",
         repeat: bool = True,
@@ -458,7 +462,7 @@ class TeacherParams:
     #: ``scripted``: the omniscient teacher over a teaching set; ``file``: recorded demonstrations
     kind: Literal["scripted", "file"] = "scripted"
     #: movements between demonstrations (paper §5.1: 150)
-    period: int = 150
+    period: int = DEMO_PERIOD
     #: movement count of the first demonstration (0: before the first movement, so that the
     #: demonstrations-only baseline has something to imitate)
     first: int = 0
