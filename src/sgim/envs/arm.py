@@ -28,7 +28,7 @@ from numpy.typing import ArrayLike
 from scipy.optimize import least_squares
 
 from sgim.config import coerce_fields
-from sgim.envs.base import Outcomes, Status, check_actions
+from sgim.envs.base import Outcomes, execute_analytic
 from sgim.spaces import Box, FloatArray
 
 #: named settings: joint count, joint range (radians), link length ratio (, noise, outcome box)
@@ -116,11 +116,7 @@ class PlanarArm:
         return np.stack([x, y], axis=1)
 
     def execute(self, actions: ArrayLike, rng: np.random.Generator) -> Outcomes:
-        a = check_actions(actions, self.motor_space)
-        y = self.forward(a)
-        if self.noise > 0:
-            y = y + rng.normal(0.0, self.noise, size=y.shape)
-        return Outcomes(y, np.full(len(y), Status.OK, dtype=np.int8))
+        return execute_analytic(self.forward, actions, self.motor_space, self.noise, rng)
 
     def params(self) -> dict[str, object]:
         return {

@@ -7,6 +7,7 @@ the outcome space.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import IntEnum
 from typing import Protocol, runtime_checkable
@@ -103,3 +104,18 @@ def check_actions(actions: ArrayLike, motor_space: Box) -> FloatArray:
             f"[{motor_space.low.min()}, {motor_space.high.max()}]: {a[row].tolist()}"
         )
     return np.clip(a, motor_space.low, motor_space.high)
+
+
+def execute_analytic(
+    forward: Callable[[FloatArray], FloatArray],
+    actions: ArrayLike,
+    motor_space: Box,
+    noise: float,
+    rng: np.random.Generator,
+) -> Outcomes:
+    """``Environment.execute`` of an analytic environment: ``y = forward(a) + N(0, noise^2 I)``
+    (no draw from ``rng`` when ``noise == 0``), every movement ``OK`` (the arm, ``rare``)."""
+    y = forward(check_actions(actions, motor_space))
+    if noise > 0:
+        y = y + rng.normal(0.0, noise, size=y.shape)
+    return Outcomes(y, np.full(len(y), Status.OK, dtype=np.int8))

@@ -39,7 +39,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from sgim.config import coerce_fields
-from sgim.envs.base import Outcomes, Status, check_actions
+from sgim.envs.base import Outcomes, execute_analytic
 from sgim.spaces import Box, FloatArray
 
 RARE_CENTRE = (-0.55, -0.35)
@@ -130,11 +130,7 @@ class RareRegion:
         return np.where(self.in_rare(a)[:, None], rare, main)
 
     def execute(self, actions: ArrayLike, rng: np.random.Generator) -> Outcomes:
-        a = check_actions(actions, self.motor_space)
-        y = self.forward(a)
-        if self.noise > 0:
-            y = y + rng.normal(0.0, self.noise, size=y.shape)
-        return Outcomes(y, np.full(len(y), Status.OK, dtype=np.int8))
+        return execute_analytic(self.forward, actions, self.motor_space, self.noise, rng)
 
     def sample_reachable(self, n: int, rng: np.random.Generator) -> FloatArray:
         """``n`` actions, half uniform in ``A`` and half uniform in the rare box (oracle)."""
