@@ -29,7 +29,7 @@ import dataclasses
 import io
 import json
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Literal
@@ -57,7 +57,7 @@ from sgim.io import (
     writable_dir_problem,
 )
 from sgim.learners import LearnerContext, make_learner
-from sgim.learners.base import Learner, Proposal, rng_state, set_rng_state
+from sgim.learners.base import Learner, Proposal, Teacher, rng_state, set_rng_state
 from sgim.provenance import git_revision, versions
 from sgim.sets.data import BenchmarkSet, default_benchmark
 from sgim.spaces import Box, FloatArray
@@ -74,8 +74,11 @@ RUN_LOCK_FILE = ".run.lock"
 #: stay far from float overflow (1e308), so nearest-neighbour search and errors stay finite
 MAX_COORDINATE = 1e100
 
+#: side multiplier of the large task space around the outcome box (algorithms §8); the one
+#: source of the paper's 20x factor (``Preset.large_scale`` defaults to it)
+LARGE_TASK_SPACE_SCALE = 20.0
 #: default side multipliers of the task space around the outcome box (algorithms §8)
-TASK_SPACE_SCALES = {"small": 1.0, "large": 20.0}
+TASK_SPACE_SCALES = {"small": 1.0, "large": LARGE_TASK_SPACE_SCALE}
 
 
 @dataclass(frozen=True)
@@ -218,7 +221,9 @@ def _check_coordinates(name: str, *arrays: Any, what: str = "") -> None:
         )
 
 
-def _make_teacher(config: RunConfig, env: Environment, rng: np.random.Generator) -> Any:
+def _make_teacher(
+    config: RunConfig, env: Environment, rng: np.random.Generator
+) -> Teacher | Mapping[str, Teacher] | None:
     """The teacher of learners that take demonstrations (``sgim.teaching``), the named
     teachers of an active learner, else None."""
     from sgim.teaching.teachers import ACTIVE_LEARNERS, make_teacher, make_teachers

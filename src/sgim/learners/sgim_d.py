@@ -31,11 +31,11 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Literal
+from typing import Any, Literal
 
 import numpy as np
 
-from sgim.competence import competence
+from sgim.competence import check_eps_sim, competence
 from sgim.config import ConfigError, build_dataclass
 from sgim.envs.base import Outcomes
 from sgim.interest import GoalMode, InterestModel
@@ -47,6 +47,7 @@ from sgim.learners.base import (
     LearnerFactory,
     Proposal,
     Strategy,
+    Teacher,
     attempt_competences,
     codes,
     no_goals,
@@ -58,9 +59,6 @@ from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 from sgim.types import DEMOS_ONLY, SGIM_D
-
-if TYPE_CHECKING:
-    from sgim.teaching.teachers import Teacher
 
 __all__ = [
     "FACTORIES",
@@ -109,8 +107,7 @@ class DemosOnlyParams:
     epsilon: float = 0.05
 
     def __post_init__(self) -> None:
-        if not -1.0 <= self.eps_sim <= 0.0:
-            raise ValueError(f"eps_sim must be in [-1, 0], got {self.eps_sim}")
+        check_eps_sim(self.eps_sim)
         _check_imitation(self.imitations, self.epsilon)
 
 
@@ -429,7 +426,7 @@ def _sgim_d(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
         task_space=ctx.task_space,
         rest_outcome=ctx.rest_outcome,
         rng=ctx.rng,
-        teacher=ctx.teacher,
+        teacher=ctx.one_teacher(),
         params=p,
     )
 
@@ -441,7 +438,7 @@ def _demos_only(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
         n_outcomes=ctx.task_space.dim,
         rest_outcome=ctx.rest_outcome,
         rng=ctx.rng,
-        teacher=ctx.teacher,
+        teacher=ctx.one_teacher(),
         params=p,
     )
 

@@ -42,14 +42,19 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, Protocol, runtime_checkable
+from typing import Any, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from sgim.config import ConfigError, build_dataclass
 from sgim.envs.base import Environment
-from sgim.learners.base import Demonstration, rng_state, set_rng_state
+from sgim.learners.base import (  # Teacher: re-exported, the protocol lives with the learners
+    Demonstration,
+    Teacher,
+    rng_state,
+    set_rng_state,
+)
 from sgim.memory import Memory
 from sgim.sets.data import TEACHING_GRID, TeachingSet, default_teaching
 from sgim.spaces import Box, FloatArray
@@ -57,6 +62,7 @@ from sgim.types import DEMOS_ONLY, SGIM_ACTS, SGIM_D
 
 __all__ = [
     "ACTIVE_LEARNERS",
+    "DEMO_PERIOD",
     "TEACHING_LEARNERS",
     "FileTeacher",
     "Knowledge",
@@ -69,44 +75,15 @@ __all__ = [
     "reached_mask",
 ]
 
+#: movements between two demonstrations by default (paper §5.1: ``P = 150``); the one source of
+#: the teachers' ``period`` and ``Preset.demo_every`` defaults
+DEMO_PERIOD = 150
 #: learners interrupted by one teacher on its schedule (``teacher.period``)
 TEACHING_LEARNERS: frozenset[str] = frozenset({SGIM_D, DEMOS_ONLY})
 #: learners that ask named teachers when they choose (``make_teachers``)
 ACTIVE_LEARNERS: frozenset[str] = frozenset({SGIM_ACTS})
 
 Choice = Literal["unreached", "random", "cycle"]
-
-
-@runtime_checkable
-class Teacher(Protocol):
-    """Gives demonstrations: when the learner's schedule says one is due (``demonstrate``, SGIM-D)
-    or when the learner asks about a goal (``request``, ``sgim-acts``)."""
-
-    #: movements between two demonstrations (paper: 150)
-    period: int
-    #: the movement count at which the first demonstration is given
-    first: int
-    #: what one demonstration costs the learner, in units of one movement (``sgim-acts``)
-    cost: float
-    #: most demonstrations it gives (None: no limit); then it refuses
-    budget: int | None
-    #: demonstrations given so far
-    given: int
-    #: False for an outcome-only teacher: its demonstrations carry no action
-    gives_actions: bool
-
-    def demonstrate(self, memory: Memory) -> Demonstration | None:
-        """The next demonstration, seeing the learner's memory; None when it has none to give."""
-        ...
-
-    def request(self, goal: FloatArray, memory: Memory) -> Demonstration | None:
-        """A demonstration for ``goal``: the known one whose outcome is nearest to it; None when
-        out of budget (a refusal)."""
-        ...
-
-    def state(self) -> dict[str, Any]: ...
-
-    def load_state(self, state: dict[str, Any]) -> None: ...
 
 
 def reached_mask(memory: Memory, targets: FloatArray, radius: FloatArray) -> np.ndarray:
@@ -264,7 +241,7 @@ class ScriptedTeacher(_Chooser):
         teaching: TeachingSet,
         rng: np.random.Generator,
         *,
-        period: int = 150,
+        period: int = DEMO_PERIOD,
         first: int = 0,
         choice: Choice = "unreached",
         radius: float | None = None,
@@ -295,7 +272,7 @@ class FileTeacher(_Chooser):
         rng: np.random.Generator,
         *,
         radius: float,
-        period: int = 150,
+        period: int = DEMO_PERIOD,
         first: int = 0,
         choice: Choice = "cycle",
         repeat: bool = True,
@@ -485,7 +462,7 @@ class TeacherParams:
     #: ``scripted``: the omniscient teacher over a teaching set; ``file``: recorded demonstrations
     kind: Literal["scripted", "file"] = "scripted"
     #: movements between demonstrations (paper §5.1: 150)
-    period: int = 150
+    period: int = DEMO_PERIOD
     #: movement count of the first demonstration (0: before the first movement, so that the
     #: demonstrations-only baseline has something to imitate)
     first: int = 0
