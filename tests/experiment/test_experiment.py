@@ -282,3 +282,17 @@ def test_failed_movements_stay_out_of_memory(tmp_path: Path, learner: str) -> No
         assert not np.any(np.all(lrn.memory.outcomes[before:] == env.rest_outcome, axis=1))
         if not np.isnan(gamma[0]):  # a failed attempt: Sim = -D(g, rest) / D(g, rest) = -1
             assert gamma[0] == -1.0
+
+
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("learner", "sagg-riak", "learner: unknown learner 'sagg-riak'"),
+        ("env", "armm", "env: unknown environment 'armm'"),
+    ],
+)
+def test_run_config_checks_names_where_it_is_built(field: str, value: str, message: str) -> None:
+    """Issue 11: a misspelt learner or environment name fails in ``RunConfig.from_dict``, not
+    later in a worker."""
+    with pytest.raises(ConfigError, match=message):
+        RunConfig.from_dict({field: value})
