@@ -185,11 +185,13 @@ def test_cli_ctrl_c_exits_130_and_the_run_resumes(tmp_path: Path) -> None:
         stderr=subprocess.PIPE,
         text=True,
     )
-    deadline = time.monotonic() + 60
+    # generous limits: on a loaded 2-core machine start-up and the first checkpoint can take
+    # tens of seconds (10 s when quiet)
+    deadline = time.monotonic() + 180
     while not (tmp_path / "r" / "checkpoint.npz").exists() and time.monotonic() < deadline:
         time.sleep(0.1)
     proc.send_signal(signal.SIGINT)
-    _, err = proc.communicate(timeout=60)
+    _, err = proc.communicate(timeout=180)
     assert proc.returncode == 130
     assert "--resume" in err and "Traceback" not in err
     with (tmp_path / "r" / "evaluation.csv").open() as fh:
