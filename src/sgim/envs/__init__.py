@@ -16,11 +16,20 @@ __all__ = [
     "PlanarArm",
     "Status",
     "check_actions",
+    "check_env_name",
     "make_env",
 ]
 
 #: names accepted by ``make_env`` (``arm`` is the 7-joint preset)
 ENV_NAMES = ("arm", *ARM_PRESETS, "fishing", "rare", "rare-hidden")
+
+
+def check_env_name(name: str) -> None:
+    """``ConfigError`` naming ``env`` unless ``name`` is one of ``ENV_NAMES``."""
+    if name not in ENV_NAMES:
+        raise ConfigError(
+            f"env: unknown environment {name!r}; choose one of {', '.join(ENV_NAMES)}"
+        )
 
 
 def make_env(name: str, /, **params: Any) -> Environment:
@@ -30,6 +39,7 @@ def make_env(name: str, /, **params: Any) -> Environment:
     ``ConfigError`` (a ``ValueError``) names ``env_params.<field>`` and the value for an unknown
     name or a wrong type; the environment's ``__post_init__`` checks the ranges.
     """
+    check_env_name(name)
     if name == "fishing":
         from sgim.envs.fishing import FishingRod
 
@@ -40,9 +50,7 @@ def make_env(name: str, /, **params: Any) -> Environment:
         return _construct(RareRegion, name, dict(RARE_PRESETS[name]), params)
     if name == "arm":
         return _construct(PlanarArm, name, dict(ARM_PRESETS["arm7"]), params)
-    if name in ARM_PRESETS:
-        return _construct(PlanarArm, name, dict(ARM_PRESETS[name]), params)
-    raise ConfigError(f"env: unknown environment {name!r}; choose one of {', '.join(ENV_NAMES)}")
+    return _construct(PlanarArm, name, dict(ARM_PRESETS[name]), params)
 
 
 class _Named(Protocol):

@@ -40,7 +40,7 @@ from threadpoolctl import threadpool_limits
 from sgim import __version__
 from sgim.budget import budget
 from sgim.config import ConfigError, build_dataclass, check_finite, dataclass_to_dict
-from sgim.envs import ENV_NAMES, Environment, Status, make_env
+from sgim.envs import Environment, Status, check_env_name, make_env
 from sgim.experiment.evaluation import EVALUATION_COLUMNS, Evaluation, evaluate
 from sgim.io import (
     LockHeld,
@@ -58,7 +58,7 @@ from sgim.io import (
 )
 from sgim.learners import LearnerContext, make_learner
 from sgim.learners.base import Learner, Proposal, Teacher, rng_state, set_rng_state
-from sgim.learners.registry import LEARNERS
+from sgim.learners.registry import check_learner_name
 from sgim.provenance import git_revision, versions
 from sgim.sets.data import BenchmarkSet, default_benchmark
 from sgim.spaces import Box, FloatArray
@@ -121,14 +121,8 @@ class RunConfig:
             check_finite(getattr(self, name), name)
         # names are checked here, where a configuration enters; parameter values when the run
         # is built (``build``: they need the environment's spaces)
-        if self.learner not in LEARNERS:
-            raise ConfigError(
-                f"learner: unknown learner {self.learner!r}; choose one of {', '.join(LEARNERS)}"
-            )
-        if self.env not in ENV_NAMES:
-            raise ConfigError(
-                f"env: unknown environment {self.env!r}; choose one of {', '.join(ENV_NAMES)}"
-            )
+        check_learner_name(self.learner)
+        check_env_name(self.env)
 
     @property
     def scale(self) -> float:

@@ -12,7 +12,7 @@ from sgim.learners.random import RandomBabbling, RandomParams
 from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
 from sgim.types import GOAL_RANDOM, RANDOM, SAGG_RIAC
 
-__all__ = ["LEARNERS", "LearnerFactory", "make_learner"]
+__all__ = ["LEARNERS", "LearnerFactory", "check_learner_name", "make_learner"]
 
 
 def _random(ctx: LearnerContext, params: dict[str, Any]) -> Learner:
@@ -54,10 +54,15 @@ LEARNERS: dict[str, LearnerFactory] = {
 }
 
 
+def check_learner_name(name: str) -> None:
+    """``ConfigError`` naming ``learner`` unless ``name`` is in ``LEARNERS``."""
+    if name not in LEARNERS:
+        raise ConfigError(f"learner: unknown learner {name!r}; choose one of {', '.join(LEARNERS)}")
+
+
 def make_learner(
     name: str, context: LearnerContext, params: dict[str, Any] | None = None
 ) -> Learner:
     """Build learner ``name``; unknown names and bad parameters raise ``ConfigError``."""
-    if name not in LEARNERS:
-        raise ConfigError(f"learner: unknown learner {name!r}; choose one of {', '.join(LEARNERS)}")
+    check_learner_name(name)
     return LEARNERS[name](context, params or {})
