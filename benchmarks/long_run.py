@@ -29,8 +29,8 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any  # noqa: E402
 
+from sgim.experiment import RunConfig, run  # noqa: E402
 from sgim.experiment.evaluation import Evaluation  # noqa: E402
-from sgim.experiment.loop import RunConfig, run  # noqa: E402
 from sgim.io import atomic_write_json  # noqa: E402
 
 RESULTS = Path(__file__).parent / "results" / "long_run.json"

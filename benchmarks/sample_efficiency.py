@@ -31,7 +31,7 @@ import numpy as np
 from rich.console import Console
 from rich.table import Table
 
-from sgim.experiment.loop import EVALUATION_FILE, RunConfig, run
+from sgim.experiment import EVALUATION_FILE, RunConfig, run
 from sgim.io import atomic_write_json
 from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
 

@@ -17,7 +17,8 @@ import pytest
 import sgim.memory as memory_module
 from sgim.cli.app import main
 from sgim.config import ConfigError
-from sgim.experiment.loop import RUN_LOCK_FILE, RunConfig, complete_run_problem, run
+from sgim.experiment import RunConfig, run
+from sgim.experiment.rundir import RUN_LOCK_FILE, complete_run_problem
 from sgim.io import LockHeld, hold_lock
 from sgim.memory import Memory
 from sgim.sets.data import BenchmarkSet
@@ -150,7 +151,7 @@ def test_2_resume_refuses_a_changed_teaching_set(tmp_path: Path) -> None:
 
 def test_2_resume_refuses_another_sgim_version(tmp_path: Path) -> None:
     cfg = _interrupted(tmp_path / "r")
-    with mock.patch("sgim.experiment.loop.__version__", "99.0"):
+    with mock.patch("sgim.experiment.inputs.__version__", "99.0"):
         with pytest.raises(ConfigError, match=r"^sgim: .* made by sgim 0\..*, this is 99.0"):
             run(cfg, tmp_path / "r", resume=True)
 

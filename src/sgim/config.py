@@ -12,6 +12,8 @@ import math
 import tomllib
 import types
 import typing
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, TypeVar, get_type_hints
 
@@ -67,19 +69,30 @@ def merge(base: dict[str, Any], override: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+@contextmanager
+def reading(name: str, path: str | Path, kind: str, fmt: str) -> Iterator[None]:
+    """Turn the errors of reading file ``path`` (a ``kind`` file in format ``fmt``) into a
+    ``ConfigError`` naming the field ``name``: missing, a directory, unreadable, not UTF-8 text.
+    Malformed content is the caller's to report (its messages differ by format)."""
+    try:
+        yield
+    except FileNotFoundError:
+        raise ConfigError(f"{name}: file not found: {path}") from None
+    except IsADirectoryError:
+        raise ConfigError(f"{name}: {path} is a directory, not a {kind} file") from None
+    except OSError as exc:
+        raise ConfigError(f"{name}: cannot read {path} ({exc.strerror or exc})") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{name}: {path} is not a text (UTF-8 {fmt}) file") from None
+
+
 def load_toml(path: str | Path) -> dict[str, Any]:
     p = Path(path)
     try:
-        with p.open("rb") as fh:
+        with reading("config", p, "TOML", "TOML"), p.open("rb") as fh:
             return tomllib.load(fh)
-    except FileNotFoundError:
-        raise ConfigError(f"config: file not found: {p}") from None
-    except IsADirectoryError:
-        raise ConfigError(f"config: {p} is a directory, not a TOML file") from None
-    except OSError as exc:
-        raise ConfigError(f"config: cannot read {p} ({exc.strerror or exc})") from None
-    except UnicodeDecodeError:
-        raise ConfigError(f"config: {p} is not a text (UTF-8 TOML) file") from None
+    except ConfigError:  # from reading(): already names the field
+        raise
     except (tomllib.TOMLDecodeError, ValueError) as exc:
         raise ConfigError(f"config: malformed TOML in {p}: {exc}") from None
 

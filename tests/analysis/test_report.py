@@ -17,8 +17,8 @@ from sgim.analysis.claims import StatsOptions, evaluate_claims
 from sgim.analysis.measures import cell_counts, normalised_entropy
 from sgim.analysis.report import SUMMARY_COLUMNS, build_report
 from sgim.analysis.statistics import one_sample, welch, welch_contrast
+from sgim.experiment import RunConfig
 from sgim.experiment.evaluation import EVALUATION_COLUMNS
-from sgim.experiment.loop import RunConfig
 from sgim.io import atomic_savez, atomic_write_json
 from sgim.sets.data import BenchmarkSet, build_benchmark
 from sgim.sweep import Preset, load_runs, run_sweep

@@ -16,7 +16,7 @@ import pytest
 
 from sgim.budget import exact_replays, replay_share
 from sgim.config import ConfigError
-from sgim.experiment.loop import RunConfig, run
+from sgim.experiment import RunConfig, run
 from sgim.learners.sagg_riac import PAPER_LOW_LEVEL
 
 SMALL = {"env": "arm3", "movements": 600, "eval_every": 200, "seed": 3}
@@ -268,7 +268,7 @@ LEARNING_ORDER = ("random", "goal-random", "sagg-riac")
 @pytest.mark.parametrize("learner", ["random", "sagg-riac", "sgim-d", "demos-only"])
 def test_failed_movements_stay_out_of_memory(tmp_path: Path, learner: str) -> None:
     from sgim.envs.base import Outcomes, Status
-    from sgim.experiment.loop import build
+    from sgim.experiment import build
 
     setup = build(RunConfig.from_dict({**SMALL, "learner": learner}))
     lrn, env = setup.learner, setup.env

@@ -10,7 +10,7 @@ import pytest
 
 from sgim.config import ConfigError
 from sgim.envs import make_env
-from sgim.experiment.loop import RunConfig, build, run
+from sgim.experiment import RunConfig, build, run
 from sgim.learners.base import Proposal
 from sgim.learners.sgim_acts import Kind, SgimActs, choose_pair, leaf_index, strategy_interest
 from sgim.memory import Memory

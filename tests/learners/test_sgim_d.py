@@ -10,8 +10,8 @@ import pytest
 from sgim.config import ConfigError
 from sgim.envs import make_env
 from sgim.envs.rare import RareRegion
+from sgim.experiment import RunConfig, build, run
 from sgim.experiment.evaluation import benchmark_errors
-from sgim.experiment.loop import RunConfig, build, run
 from sgim.interest import GoalMode
 from sgim.learners import LearnerContext, Strategy, make_learner
 from sgim.learners.base import Learner, Proposal

@@ -69,7 +69,7 @@ def run_command(
     quiet: Annotated[bool, typer.Option(help="No progress bar.")] = False,
 ) -> None:
     """Run one experiment: a learner on an environment, evaluated on the benchmark set."""
-    from sgim.experiment.loop import RunConfig, run
+    from sgim.experiment import RunConfig, run
 
     d: dict[str, Any] = load_toml(config) if config is not None else {}
     explicit = {
@@ -132,7 +132,7 @@ def show_command(
     run_dir: Annotated[Path, typer.Argument(help="A run directory.")],
 ) -> None:
     """Print a summary of a run: configuration, evaluations, timing."""
-    from sgim.experiment.loop import CONFIG_FILE, load_run
+    from sgim.experiment.rundir import CONFIG_FILE, load_run
 
     if not (run_dir / CONFIG_FILE).is_file():
         fail(f"run_dir: {run_dir} is not an sgim run directory (no {CONFIG_FILE})")

@@ -24,7 +24,7 @@ from typing import Any, Literal
 import numpy as np
 
 from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
-from sgim.experiment.loop import LARGE_TASK_SPACE_SCALE, RunConfig
+from sgim.experiment.run_config import LARGE_TASK_SPACE_SCALE, RunConfig
 from sgim.learners.registry import LEARNERS
 from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
 from sgim.sweep.records import RUNS_DIR

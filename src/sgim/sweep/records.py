@@ -18,7 +18,8 @@ from typing import Any, Literal
 import numpy as np
 
 from sgim.config import ConfigError
-from sgim.experiment.loop import CONFIG_FILE, TRACE_FILE, RunConfig, load_run
+from sgim.experiment.run_config import RunConfig
+from sgim.experiment.rundir import CONFIG_FILE, TRACE_FILE, load_run
 from sgim.io import load_arrays
 
 SWEEP_FILE = "sweep.json"

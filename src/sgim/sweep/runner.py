@@ -30,7 +30,8 @@ from pathlib import Path
 from typing import Any
 
 from sgim.config import ConfigError
-from sgim.experiment.loop import RESULT_FILE, RunConfig, complete_run_problem
+from sgim.experiment.run_config import RunConfig
+from sgim.experiment.rundir import RESULT_FILE, complete_run_problem
 from sgim.io import LockHeld, atomic_write_json, hold_lock, writable_dir_problem
 from sgim.sweep.executors import local_executor, stop_pool, thread_env
 from sgim.sweep.preset import Preset, RunSpec
@@ -204,7 +205,7 @@ def run_sweep(
 def validate_runs(specs: Sequence[RunSpec]) -> None:
     """Build the first run of every condition (``sgim.experiment.build``): names, parameters
     and files are checked before anything is written or submitted (``ConfigError``)."""
-    from sgim.experiment.loop import build
+    from sgim.experiment.run_config import build
 
     seen: set[str] = set()
     for spec in specs:

@@ -1,0 +1,87 @@
+"""What a run's results depend on (its *inputs*), and the refusal to resume a run whose
+inputs changed, naming the input."""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any
+
+from sgim import __version__
+from sgim.config import ConfigError, build_dataclass, dataclass_to_dict
+from sgim.experiment.run_config import Setup
+from sgim.io import file_sha256, json_value
+
+
+def run_inputs(setup: Setup) -> dict[str, Any]:
+    """What a run's results depend on: the resolved configuration (every parameter, defaults
+    filled in, so equivalent configurations compare equal), the SHA-256 of each file it names,
+    and the sgim version."""
+    config = setup.config
+    d = config.to_dict()
+    d["task_space_scale"] = config.scale
+    params = getattr(setup.learner, "params", None)
+    if dataclasses.is_dataclass(params) and not isinstance(params, type):
+        d["learner_params"] = dataclass_to_dict(params)
+    env = setup.env
+    if dataclasses.is_dataclass(env) and not isinstance(env, type):
+        fields = [
+            f.name
+            for f in dataclasses.fields(env)
+            if f.init and f.name != "name" and not f.name.startswith("_")
+        ]
+        try:
+            d["env_params"] = json_value({k: getattr(env, k) for k in fields})
+        except TypeError:
+            pass  # not JSON-able: compare the parameters as given
+    from sgim.teaching.teachers import TEACHING_LEARNERS, TeacherParams
+
+    if config.learner in TEACHING_LEARNERS:
+        d["teacher"] = dataclass_to_dict(build_dataclass(TeacherParams, config.teacher, "teacher"))
+    files = {}
+    for name, path in (
+        ("benchmark", config.benchmark),
+        ("teacher.teaching_set", config.teacher.get("teaching_set")),
+        ("teacher.file", config.teacher.get("file")),
+    ):
+        if isinstance(path, str):
+            try:
+                files[name] = {"path": path, "sha256": file_sha256(path)}
+            except OSError as exc:
+                raise ConfigError(f"{name}: cannot read {path} ({exc.strerror or exc})") from None
+    return {"config": json_value(d), "files": files, "sgim": __version__}
+
+
+def check_inputs(stored: Any, current: dict[str, Any], where: str) -> None:
+    """Refuse to continue a run whose recorded inputs differ from ``current``, naming the input."""
+    if not isinstance(stored, dict):
+        raise ConfigError(f"out: {where} has no valid record of its inputs")
+    diff = _first_diff(stored.get("config"), current["config"], "")
+    if diff is not None:
+        key, old, new = diff
+        raise ConfigError(
+            f"{key}: the run being resumed has {old!r}, the command asks for {new!r} ({where})"
+        )
+    old_files, new_files = stored.get("files") or {}, current["files"]
+    for name in sorted(set(old_files) | set(new_files)):
+        old_f, new_f = old_files.get(name) or {}, new_files.get(name) or {}
+        if old_f.get("sha256") != new_f.get("sha256"):
+            raise ConfigError(
+                f"{name}: the contents of {new_f.get('path', old_f.get('path'))} changed since "
+                f"the run started (sha256 {str(old_f.get('sha256'))[:12]} then, "
+                f"{str(new_f.get('sha256'))[:12]} now); restore the file or start a new run"
+            )
+    if stored.get("sgim") != current["sgim"]:
+        raise ConfigError(
+            f"sgim: the run being resumed was made by sgim {stored.get('sgim')}, this is "
+            f"{current['sgim']}; finish it with that version or start a new run"
+        )
+
+
+def _first_diff(a: Any, b: Any, prefix: str) -> tuple[str, Any, Any] | None:
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            diff = _first_diff(a.get(k), b.get(k), f"{prefix}.{k}" if prefix else k)
+            if diff is not None:
+                return diff
+        return None
+    return None if a == b else (prefix or "config", a, b)
