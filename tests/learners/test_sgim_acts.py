@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
+from sgim.competence import competence
 from sgim.config import ConfigError
 from sgim.envs import make_env
 from sgim.experiment import RunConfig, build, run
@@ -248,13 +249,22 @@ def test_requests_on_rare_concentrate_on_the_specialist_of_the_rare_region() -> 
     assert np.mean(to_a_far) <= 0.35
 
 
-@pytest.mark.parametrize("cut", [300, 450])
-def test_same_seed_same_run_and_resume_is_byte_identical(tmp_path: Path, cut: int) -> None:
+@pytest.mark.parametrize(
+    ("cut", "variant"),
+    [
+        (300, {}),
+        (450, {}),
+        (450, {"choice": "region", "window_of": "region", "progress_at": "shown"}),
+    ],
+)
+def test_same_seed_same_run_and_resume_is_byte_identical(
+    tmp_path: Path, cut: int, variant: dict[str, str]
+) -> None:
     d = {
         "env": "rare",
         "learner": "sgim-acts",
         "teacher": teacher_set(0.33, cost=20.0),
-        "learner_params": {"imitations": 7},
+        "learner_params": {"imitations": 7, **variant},
         "movements": 600,
         "eval_every": 150,
         "seed": 2,
@@ -289,8 +299,88 @@ def test_state_version_is_checked() -> None:
     learner = _acts()
     state = learner.state()
     state["version"] = 99
-    with pytest.raises(ValueError, match="state version must be 1"):
+    with pytest.raises(ValueError, match="state version must be 1 or 2"):
         learner.load_state(state)
+
+
+def test_a_version_1_state_loads_with_the_goal_as_probe() -> None:
+    learner = _acts()
+    _drive(learner, 37)  # inside an episode
+    state = learner.state()
+    state["version"] = 1
+    del state["episode"]["probe"]
+    other = _acts()
+    other.load_state(state)
+    np.testing.assert_array_equal(other.cur_probe, learner.cur_goal)
+
+
+def test_region_window_uses_the_regions_last_episodes() -> None:
+    """``window_of = region``: I(s, R) over the episodes of s among R's last ``window``."""
+    learner = _acts(window=2, window_of="region")
+    g = np.array([0.5, 0.0])
+    learner.record_episode(g, 0, 0.4, 10.0)
+    learner.record_episode(g, 1, 0.6, 30.0)
+    learner.record_episode(g, 0, 0.1, 10.0)
+    interest = learner.interests()[:, 0]
+    assert interest[0] == pytest.approx(0.1 / 10)  # the 0.4 left the region's window
+    assert interest[1] == pytest.approx(0.6 / 30)
+    learner.record_episode(g, 0, 0.2, 10.0)
+    interest = learner.interests()[:, 0]
+    assert interest[0] == pytest.approx(0.3 / 20)
+    assert interest[1] == 0.0  # tried, but not among the region's last two: no interest
+    assert np.isinf(interest[2:]).all()  # never tried anywhere
+    pair = _acts(window=2)  # the default: the pair's own last two, however old
+    for s, d, c in ((0, 0.4, 10.0), (1, 0.6, 30.0), (0, 0.1, 10.0), (0, 0.2, 10.0)):
+        pair.record_episode(g, s, d, c)
+    assert pair.interests()[1, 0] == pytest.approx(0.6 / 30)
+
+
+def test_region_choice_goal_from_the_tree_strategy_from_its_interest() -> None:
+    """``choice = region``: interest-mode goals from SAGG-RIAC's tree; the strategy ∝ I(s, R(g)),
+    autonomous where every I is 0; random goals keep the ∝ 1/c̄ strategies."""
+    learner = _acts(choice="region", window=1, interest={"mode_probabilities": [1.0, 0.0, 0.0]})
+    g = np.array([0.5, 0.0])
+    for s, d in enumerate([0.1, 0.3, 0.0, 0.0, 0.0, 0.0]):
+        learner.record_episode(g, s, d, 10.0)
+    n = 4000
+    picks = np.bincount([learner._choose()[0] for _ in range(n)], minlength=6) / n
+    np.testing.assert_allclose(picks, [0.25, 0.75, 0, 0, 0, 0], atol=0.03)
+    for s in (0, 1):
+        learner.record_episode(g, s, 0.0, 10.0)
+    picks = np.bincount([learner._choose()[0] for _ in range(200)], minlength=6)
+    assert picks[0] == 200  # nothing has interest: the learner's own means
+    rand = _acts(choice="region", cost=90.0, interest={"mode_probabilities": [0.0, 1.0, 0.0]})
+    for s in range(6):
+        rand.record_episode(g, s, 0.0, 10.0)
+    picks = np.bincount([rand._choose()[0] for _ in range(n)], minlength=6) / n
+    w = np.array([1 / 10] + [1 / 100] * 5)
+    np.testing.assert_allclose(picks, w / w.sum(), atol=0.02)
+
+
+def test_shown_progress_is_measured_at_the_demonstrated_outcome() -> None:
+    """``progress_at = shown``: a social episode's Δ is the competence its own movements gain at
+    the outcome the teacher showed (the demonstration itself is not counted)."""
+    learner = _acts(progress_at="shown", imitations=3, cost=20.0)
+    env = make_env("rare")
+    rng = np.random.default_rng(3)
+    checked = 0
+    while checked < 3 and len(learner.ep_delta) < 300:
+        p = learner.ask(50)
+        social = learner.cur_demo
+        probe, before = learner.cur_probe.copy(), learner.cur_before
+        r = env.execute(p.actions, rng)
+        learner.tell(p, r)
+        if social and len(p) == 3:  # a whole mimicry episode in one proposal
+            gam = competence(
+                np.broadcast_to(probe, r.outcomes.shape),
+                r.outcomes,
+                learner.sagg.rest_outcome,
+                eps_sim=learner.params.eps_sim,
+            )
+            assert learner.ep_delta[-1] == pytest.approx(max(before, gam.max()) - before)
+            assert not np.array_equal(probe, learner.ep_goal[-1])  # the shown outcome, not g
+            checked += 1
+    assert checked == 3
 
 
 def test_teachers_preset_conditions() -> None:

@@ -41,7 +41,15 @@ is drawn with probability ``∝ I(s, R)`` over all available pairs and ``g`` is 
 ``R`` (``GoalMode.INTEREST``). Pairs of infinite interest are drawn uniformly before any
 other; all zero: uniformly.
 
-``state()``/``load_state()`` (``STATE_VERSION``) hold everything, so a run resumes exactly.
+Variants (parameters; docs/sgim_acts.md §2 and §4.3 measure them; none is the default):
+``window_of = "region"`` takes ``W(s, R)`` as the episodes of ``s`` among the last ``window``
+episodes in ``R`` (a strategy not used lately in a region has no interest there);
+``choice = "region"`` draws the goal by SAGG-RIAC's interest model and then ``s ∝ I(s, R(g))``
+(autonomous where all are 0); ``progress_at = "shown"`` measures a social episode's ``Δ`` at the
+shown outcome ``y_d``, from the learner's own movements only.
+
+``state()``/``load_state()`` (``STATE_VERSION``; version 1 states load, the probe being the goal)
+hold everything, so a run resumes exactly.
 """
 
 from __future__ import annotations
@@ -84,7 +92,7 @@ __all__ = [
     "strategy_interest",
 ]
 
-STATE_VERSION = 1
+STATE_VERSION = 2
 
 
 class Kind(IntEnum):
@@ -113,6 +121,18 @@ class SgimActsParams(SaggRiacParams):
     #: random share: the strategy of a random goal ``∝ 1/c̄(s)`` (``cost``) or ``∝ I(s, R(g))``
     #: (``interest``, ``∝ 1/c̄`` where all are 0)
     random_strategy: Literal["cost", "interest"] = "cost"
+    #: where a social episode's progress is measured: at the outcome the teacher showed, from
+    #: the learner's own movements (``shown``), or at the requested goal (``goal``; autonomous
+    #: episodes always use their goal)
+    progress_at: Literal["shown", "goal"] = "goal"
+    #: the window of ``I(s, R)``: the last ``window`` episodes of ``s`` in ``R`` (``pair``), or
+    #: the episodes of ``s`` among the last ``window`` episodes in ``R`` of any strategy
+    #: (``region``: a strategy not used lately in a region has no interest there)
+    window_of: Literal["pair", "region"] = "pair"
+    #: how a goal and a strategy are chosen: a pair ``(s, R)`` by ``I(s, R)`` (``joint``), or
+    #: the goal by SAGG-RIAC's interest model and then the strategy by ``I(s, R(g))``,
+    #: autonomous where no strategy has interest there (``region``)
+    choice: Literal["joint", "region"] = "joint"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -242,6 +262,7 @@ class SgimActs:
         self.cur_goal = np.full(n_y, np.nan)
         self.cur_strategy = -1
         self.cur_mode = int(GoalMode.NONE)
+        self.cur_probe = np.full(n_y, np.nan)  #: where the episode's progress is measured
         self.cur_before = 0.0
         self.cur_after = 0.0
         self.cur_movements = 0
@@ -266,18 +287,24 @@ class SgimActs:
         self._own = np.full((n_s, len(leaves)), np.nan)
         self._overall = np.full(n_s, np.nan)
         w = self.params.window
-        order = np.lexsort((np.arange(len(self.ep_leaf)), self.ep_leaf, self.ep_strategy))
-        key = self.ep_strategy[order] * len(leaves) + self.ep_leaf[order]
-        starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]]) if len(key) else np.zeros(0)
-        ends = np.r_[starts[1:], len(key)] if len(key) else np.zeros(0)
-        for a, b in zip(starts.astype(int), ends.astype(int), strict=True):
-            idx = order[a:b]
-            st, leaf = int(self.ep_strategy[idx[0]]), int(self.ep_leaf[idx[0]])
-            self._own[st, leaf] = strategy_interest(self.ep_delta[idx], self.ep_cost[idx], w)
+        for leaf in np.unique(self.ep_leaf):
+            self._own[:, int(leaf)] = self._leaf_interests(int(leaf))
         for st in range(n_s):
             mine = self.ep_strategy == st
             self._overall[st] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
         return True
+
+    def _leaf_interests(self, leaf: int) -> FloatArray:
+        """``I(s, R)`` of every strategy in leaf ``R`` (NaN: no episode in its window)."""
+        w = self.params.window
+        here = np.flatnonzero(self.ep_leaf == leaf)
+        if self.params.window_of == "region":
+            here = here[-w:]
+        out = np.full(len(self.strategies), np.nan)
+        for st in np.unique(self.ep_strategy[here]):
+            mine = here[self.ep_strategy[here] == st]
+            out[int(st)] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
+        return out
 
     def interests(self) -> FloatArray:
         """``I(s, R)``, shape ``(strategies, leaves)`` (module docstring); unavailable
@@ -322,8 +349,7 @@ class SgimActs:
         w = self.params.window
         mine = np.flatnonzero(self.ep_strategy == s)
         self._overall[s] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
-        here = mine[self.ep_leaf[mine] == leaf[0]]
-        self._own[s, leaf[0]] = strategy_interest(self.ep_delta[here], self.ep_cost[here], w)
+        self._own[:, leaf[0]] = self._leaf_interests(int(leaf[0]))
 
     def _competence_now(self, goal: FloatArray) -> float:
         """``γ_M(g)``: competence of the outcome in memory nearest to ``g``."""
@@ -339,6 +365,17 @@ class SgimActs:
     def _choose(self) -> tuple[int, FloatArray, GoalMode]:
         rng, space = self.rng, self.sagg.task_space
         interest = self.interests()
+        if self.params.choice == "region":
+            goal, mode = self.sagg.interest.sample(rng)
+            if mode == GoalMode.RANDOM:
+                (s,) = choose_pair(self.random_weights(), rng)
+                return s, goal, mode
+            leaf = int(leaf_index(goal, self._leaf_low, self._leaf_high, space)[0])
+            here = np.nan_to_num(interest[:, leaf], nan=0.0, posinf=np.inf)
+            if not np.any(here > 0):
+                return 0, goal, mode  # nothing known here: the learner's own means
+            (s,) = choose_pair(here, rng)
+            return s, goal, mode
         p_random = self.sagg.params.interest.mode_probabilities[1]
         if rng.random() < p_random:
             goal = rng.uniform(space.low, space.high)
@@ -367,7 +404,10 @@ class SgimActs:
                     continue
             break
         self.cur_goal, self.cur_strategy, self.cur_mode = goal, s, int(mode)
-        self.cur_before = self.cur_after = self._competence_now(goal)
+        self.cur_probe = goal.copy()
+        if demo is not None and self.params.progress_at == "shown":
+            self.cur_probe = np.asarray(demo.outcome, dtype=float).copy()
+        self.cur_before = self.cur_after = self._competence_now(self.cur_probe)
         self.cur_movements, self.cur_demo = 0, demo is not None
         if demo is None:
             self.autonomous = self.params.imitations
@@ -385,7 +425,8 @@ class SgimActs:
             assert d.action is not None
             if self.params.remember_demonstrations:
                 self.memory.add(d.action[None, :], d.outcome[None, :])
-                self.cur_after = max(self.cur_after, self._competence_now(goal))
+                if self.params.progress_at == "goal":
+                    self.cur_after = max(self.cur_after, self._competence_now(goal))
             block = np.repeat(d.action[None, :], k, axis=0)
             self.pending = imitation_variations(
                 block, self.params.epsilon, self.sagg.motor_space, self.rng
@@ -422,7 +463,14 @@ class SgimActs:
         gamma = self.sagg.tell(proposal, outcomes)
         ok = outcomes.ok
         if np.any(ok):
-            self.cur_after = max(self.cur_after, float(np.max(gamma[ok])))
+            reached = np.asarray(outcomes.outcomes, dtype=float)[ok]
+            at_probe = competence(
+                np.broadcast_to(self.cur_probe, reached.shape),
+                reached,
+                self.sagg.rest_outcome,
+                eps_sim=self.params.eps_sim,
+            )
+            self.cur_after = max(self.cur_after, float(np.max(at_probe)))
         self.cur_movements += len(proposal)
         if not len(self.pending) and not self.emulations and not self.autonomous:
             kind, i = self.strategies[self.cur_strategy]
@@ -454,6 +502,7 @@ class SgimActs:
             "refusals": self.refusals,
             "episode": {
                 "goal": self.cur_goal.tolist(),
+                "probe": self.cur_probe.tolist(),
                 "strategy": self.cur_strategy,
                 "mode": self.cur_mode,
                 "before": self.cur_before,
@@ -478,9 +527,10 @@ class SgimActs:
         }
 
     def load_state(self, state: dict[str, Any]) -> None:
-        if state.get("version") != STATE_VERSION:
+        version = state.get("version")
+        if version not in (1, STATE_VERSION):  # 1: before ``progress_at`` (the probe is the goal)
             raise ValueError(
-                f"sgim-acts state version must be {STATE_VERSION}, got {state.get('version')!r}"
+                f"sgim-acts state version must be 1 or {STATE_VERSION}, got {version!r}"
             )
         self.sagg.load_state(state["sagg"])
         for i, t in enumerate(self.teachers):
@@ -494,6 +544,7 @@ class SgimActs:
         self.refusals = int(state["refusals"])
         e = state["episode"]
         self.cur_goal = np.asarray(e["goal"], dtype=float)
+        self.cur_probe = np.asarray(e.get("probe", e["goal"]), dtype=float)
         self.cur_strategy, self.cur_mode = int(e["strategy"]), int(e["mode"])
         self.cur_before, self.cur_after = float(e["before"]), float(e["after"])
         self.cur_movements, self.cur_demo = int(e["movements"]), bool(e["demo"])
