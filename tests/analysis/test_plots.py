@@ -12,8 +12,8 @@ from matplotlib.figure import Figure
 from scipy import stats as sps
 
 from sgim.analysis import plots
+from sgim.analysis.figures import f1_data, f2_data, f3_data, make_figures
 from sgim.analysis.measures import self_generated_goals
-from sgim.analysis.report import f1_data, f2_data, f3_data, make_figures
 from sgim.sets.data import BenchmarkSet, build_benchmark
 from sgim.spaces import Box
 from sgim.sweep import Preset, load_runs, run_sweep

@@ -15,8 +15,9 @@ from scipy import stats as sps
 
 from sgim.analysis.claims import StatsOptions, evaluate_claims
 from sgim.analysis.measures import cell_counts, normalised_entropy
-from sgim.analysis.report import SUMMARY_COLUMNS, build_report
+from sgim.analysis.report import build_report
 from sgim.analysis.statistics import one_sample, welch, welch_contrast
+from sgim.analysis.summary import SUMMARY_COLUMNS
 from sgim.experiment import RunConfig
 from sgim.experiment.evaluation import EVALUATION_COLUMNS
 from sgim.io import atomic_savez, atomic_write_json

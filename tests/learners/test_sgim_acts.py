@@ -499,7 +499,7 @@ def test_random_share_strategy_frequencies(mode: str) -> None:
 
 
 def test_f5_data_from_a_real_run(tmp_path: Path) -> None:
-    from sgim.analysis.report import f5_data, movement_strategies
+    from sgim.analysis.figures import f5_data, movement_strategies
     from sgim.sweep import load_runs
 
     cfg = RunConfig.from_dict(
