@@ -137,8 +137,41 @@ class SaggRiac:
         self.interest = InterestModel.from_state(state["interest"])
 
 
+class BuiltOnSaggRiac:
+    """Base of a learner built on a SAGG-RIAC ``self.sagg`` by composition (SGIM-D, SGIM-ACTS):
+    its memory, region tree, generator and inverse model are that SAGG-RIAC's."""
+
+    sagg: SaggRiac
+
+    @property
+    def memory(self) -> Memory:
+        return self.sagg.memory
+
+    @memory.setter
+    def memory(self, value: Memory) -> None:
+        self.sagg.memory = value
+
+    @property
+    def interest(self) -> InterestModel:
+        return self.sagg.interest
+
+    @property
+    def rng(self) -> np.random.Generator:
+        return self.sagg.rng
+
+    def infer(self, goals: FloatArray) -> FloatArray:
+        return self.sagg.infer(goals)
+
+
 #: ``learner_params`` of the reproduction "as written" (paper §5.2 read literally)
 PAPER_INVERSE: dict[str, Any] = {"kind": "reliability", "distinct": False}
 PAPER_LOW_LEVEL: dict[str, Any] = {"low_level": "paper", "inverse": PAPER_INVERSE}
 
-__all__ = ["PAPER_INVERSE", "PAPER_LOW_LEVEL", "GoalMode", "SaggRiac", "SaggRiacParams"]
+__all__ = [
+    "PAPER_INVERSE",
+    "PAPER_LOW_LEVEL",
+    "BuiltOnSaggRiac",
+    "GoalMode",
+    "SaggRiac",
+    "SaggRiacParams",
+]

@@ -64,7 +64,7 @@ import numpy as np
 from sgim.competence import competence
 from sgim.config import ConfigError, build_dataclass
 from sgim.envs.base import Outcomes
-from sgim.interest import GoalMode, InterestModel
+from sgim.interest import GoalMode
 from sgim.learners.base import (
     Demonstration,
     Learner,
@@ -75,9 +75,8 @@ from sgim.learners.base import (
     Teacher,
     codes,
 )
-from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
+from sgim.learners.sagg_riac import BuiltOnSaggRiac, SaggRiac, SaggRiacParams
 from sgim.learners.sgim_d import imitation_variations
-from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 from sgim.types import SGIM_ACTS
 
@@ -183,7 +182,7 @@ def leaf_index(goals: FloatArray, low: FloatArray, high: FloatArray, space: Box)
     return np.asarray(np.argmax(member, axis=1), dtype=np.int64)
 
 
-class SgimActs:
+class SgimActs(BuiltOnSaggRiac):
     """The active learner of the module docstring."""
 
     name = SGIM_ACTS
@@ -232,23 +231,6 @@ class SgimActs:
         self._own = np.zeros((len(self.strategies), 0))
         self._overall = np.zeros(len(self.strategies))
         self._sync_regions(force=True)
-
-    # ------------------------------------------------------------------ properties
-    @property
-    def memory(self) -> Memory:
-        return self.sagg.memory
-
-    @memory.setter
-    def memory(self, value: Memory) -> None:
-        self.sagg.memory = value
-
-    @property
-    def interest_model(self) -> InterestModel:
-        return self.sagg.interest
-
-    @property
-    def rng(self) -> np.random.Generator:
-        return self.sagg.rng
 
     def strategy_label(self, s: int) -> str:
         kind, i = self.strategies[s]
@@ -482,9 +464,6 @@ class SgimActs:
             )
             self._reset_episode()
         return gamma
-
-    def infer(self, goals: FloatArray) -> FloatArray:
-        return self.sagg.infer(goals)
 
     # ------------------------------------------------------------------ state
     def state(self) -> dict[str, Any]:

@@ -38,7 +38,7 @@ import numpy as np
 from sgim.competence import check_eps_sim, competence
 from sgim.config import ConfigError, build_dataclass
 from sgim.envs.base import Outcomes
-from sgim.interest import GoalMode, InterestModel
+from sgim.interest import GoalMode
 from sgim.inverse import InverseModel
 from sgim.learners.base import (
     Demonstration,
@@ -55,7 +55,7 @@ from sgim.learners.base import (
     rng_state,
     set_rng_state,
 )
-from sgim.learners.sagg_riac import SaggRiac, SaggRiacParams
+from sgim.learners.sagg_riac import BuiltOnSaggRiac, SaggRiac, SaggRiacParams
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 from sgim.types import DEMOS_ONLY, SGIM_D
@@ -242,7 +242,7 @@ class Tutoring:
         self.received_source = np.asarray(state["received_source"], dtype=np.int64).reshape(-1)
 
 
-class SgimD:
+class SgimD(BuiltOnSaggRiac):
     """SGIM-D: SAGG-RIAC bootstrapped by demonstrations (module docstring)."""
 
     name = SGIM_D
@@ -274,24 +274,8 @@ class SgimD:
         )
 
     @property
-    def memory(self) -> Memory:
-        return self.sagg.memory
-
-    @memory.setter
-    def memory(self, value: Memory) -> None:
-        self.sagg.memory = value
-
-    @property
-    def interest(self) -> InterestModel:
-        return self.sagg.interest
-
-    @property
     def teacher(self) -> Teacher:
         return self.tutoring.teacher
-
-    @property
-    def rng(self) -> np.random.Generator:
-        return self.sagg.rng
 
     def emulate(self, demo: Demonstration) -> None:
         """Emulation (algorithms §4): the demonstration enters memory and the interest model."""
@@ -323,9 +307,6 @@ class SgimD:
         gamma = self.sagg.tell(proposal, outcomes)
         self.tutoring.movements += len(proposal)
         return gamma
-
-    def infer(self, goals: FloatArray) -> FloatArray:
-        return self.sagg.infer(goals)
 
     def state(self) -> dict[str, Any]:
         return {"sagg": self.sagg.state(), "tutoring": self.tutoring.state()}
