@@ -513,7 +513,7 @@ def test_13_demonstration_files_are_read_strictly(
 
 def test_13_a_bom_is_not_part_of_the_first_column(tmp_path: Path) -> None:
     from sgim.spaces import Box
-    from sgim.teaching.teachers import load_demonstrations
+    from sgim.teaching.files import load_demonstrations
 
     (tmp_path / "d.csv").write_text("\ufeffa0,a1,y0\n0.1,0.2,0.3\n", encoding="utf-8")
     a, y = load_demonstrations(tmp_path / "d.csv", Box.cube(2), Box.cube(1))

@@ -42,7 +42,9 @@ def test_goals_are_uniform_in_the_task_space_and_the_interest_model_stays_empty(
     u = (g - TASK.low) / (TASK.high - TASK.low)  # uniform on [0, 1] per coordinate
     for k in range(2):  # Kolmogorov-Smirnov at 1 %: a fixed seed, so this cannot flake
         assert stats.kstest(u[:, k], "uniform").pvalue > 0.01
-    assert abs(float(np.corrcoef(u[:, 0], u[:, 1])[0, 1])) < 0.06  # independent coordinates (4 sd at n = 2000)
+    assert (
+        abs(float(np.corrcoef(u[:, 0], u[:, 1])[0, 1])) < 0.06
+    )  # independent coordinates (4 sd at n = 2000)
     assert learner.interest.n_goals == 0 and len(learner.interest.leaves()) == 1
     assert len(learner.memory) == 2000
 

@@ -18,7 +18,8 @@ from sgim.memory import Memory
 from sgim.sets.data import BenchmarkSet, GridCells, TeachingSet, default_benchmark
 from sgim.spaces import Box
 from sgim.sweep.preset import PRESETS, teacher_set
-from sgim.teaching.teachers import Knowledge, ScriptedTeacher, make_teacher, make_teachers
+from sgim.teaching.factory import make_teacher, make_teachers
+from sgim.teaching.teachers import Knowledge, ScriptedTeacher
 
 N_A = 3
 

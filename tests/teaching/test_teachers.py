@@ -13,7 +13,7 @@ from sgim.envs import make_env
 from sgim.memory import Memory
 from sgim.sets.data import GridCells, TeachingSet
 from sgim.spaces import Box
-from sgim.teaching.teachers import (
+from sgim.teaching import (
     TEACHING_LEARNERS,
     FileTeacher,
     ScriptedTeacher,

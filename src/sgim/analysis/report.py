@@ -47,7 +47,7 @@ from sgim.sweep.records import (
     load_runs,
     read_sweep_file,
 )
-from sgim.teaching.teachers import TEACHING_LEARNERS
+from sgim.teaching.factory import TEACHING_LEARNERS
 
 if TYPE_CHECKING:
     pass

@@ -33,7 +33,7 @@ def run_inputs(setup: Setup) -> dict[str, Any]:
             d["env_params"] = json_value({k: getattr(env, k) for k in fields})
         except TypeError:
             pass  # not JSON-able: compare the parameters as given
-    from sgim.teaching.teachers import TEACHING_LEARNERS, TeacherParams
+    from sgim.teaching.factory import TEACHING_LEARNERS, TeacherParams
 
     if config.learner in TEACHING_LEARNERS:
         d["teacher"] = dataclass_to_dict(build_dataclass(TeacherParams, config.teacher, "teacher"))

@@ -179,7 +179,7 @@ def _make_teacher(
 ) -> Teacher | Mapping[str, Teacher] | None:
     """The teacher of learners that take demonstrations (``sgim.teaching``), the named
     teachers of an active learner, else None."""
-    from sgim.teaching.teachers import ACTIVE_LEARNERS, make_teacher, make_teachers
+    from sgim.teaching.factory import ACTIVE_LEARNERS, make_teacher, make_teachers
 
     if config.learner in ACTIVE_LEARNERS:
         return make_teachers(config.teacher, env, rng)

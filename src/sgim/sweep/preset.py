@@ -28,11 +28,8 @@ from sgim.experiment.run_config import LARGE_TASK_SPACE_SCALE, RunConfig
 from sgim.learners.registry import LEARNERS
 from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
 from sgim.sweep.records import RUNS_DIR
-from sgim.teaching.teachers import (  # teaching learners' teacher.period is the preset's demo_every
-    ACTIVE_LEARNERS,
-    DEMO_PERIOD,
-    TEACHING_LEARNERS,
-)
+from sgim.teaching.factory import ACTIVE_LEARNERS, TEACHING_LEARNERS
+from sgim.teaching.teachers import DEMO_PERIOD  # teaching learners' period: the preset's demo_every
 from sgim.types import DEMOS_ONLY, GOAL_RANDOM, RANDOM, SAGG_RIAC, SGIM_ACTS, SGIM_D
 
 #: the paper's four algorithms (algorithms §8) and the goal-random ablation, in figure order
@@ -59,7 +56,7 @@ class Preset:
 
     ``learner_params`` maps a learner name (or a variant's label: then only that variant) to its
     hyperparameters, and refuses other keys; ``teacher`` (see
-    ``sgim.teaching.teachers.TeacherParams``) goes to the learners that take demonstrations, with
+    ``sgim.teaching.factory.TeacherParams``) goes to the learners that take demonstrations, with
     ``period = demo_every`` (the paper's ``P = 150``).
     """
 

@@ -43,7 +43,7 @@ from sgim.sweep.records import (
     RunState,
     RunStatus,
 )
-from sgim.teaching.teachers import TEACHING_LEARNERS
+from sgim.teaching.factory import TEACHING_LEARNERS
 
 
 def run_one(task: Mapping[str, Any]) -> dict[str, Any]:
