@@ -74,6 +74,8 @@ def reading(name: str, path: str | Path, kind: str, fmt: str) -> Iterator[None]:
     """Turn the errors of reading file ``path`` (a ``kind`` file in format ``fmt``) into a
     ``ConfigError`` naming the field ``name``: missing, a directory, unreadable, not UTF-8 text.
     Malformed content is the caller's to report (its messages differ by format)."""
+    if not str(path):  # it would read as the current directory
+        raise ConfigError(f"{name}: the path is empty")
     try:
         yield
     except FileNotFoundError:

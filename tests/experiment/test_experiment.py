@@ -17,6 +17,7 @@ import pytest
 from sgim.budget import exact_replays, replay_share
 from sgim.config import ConfigError
 from sgim.experiment import RunConfig, run
+from sgim.io import atomic_write_json, load_state, save_state
 from sgim.learners.sagg_riac import PAPER_LOW_LEVEL
 
 SMALL = {"env": "arm3", "movements": 600, "eval_every": 200, "seed": 3}
@@ -93,6 +94,37 @@ def test_resume_equals_uninterrupted(tmp_path: Path, learner: str, params: dict[
     for name in ("trace.npz", "evaluation.csv"):
         assert (tmp_path / "cut" / name).read_bytes() == (whole / name).read_bytes()
     assert not (tmp_path / "cut" / "checkpoint.npz").exists()
+
+
+def _forget(inputs: dict[str, Any], key: str) -> None:
+    del inputs["config"]["learner_params"][key]
+
+
+def test_resume_of_a_run_recorded_before_a_parameter_existed(tmp_path: Path) -> None:
+    """A parameter missing from the run's records (added to sgim later) is accepted at its
+    default, refused at any other value, naming it."""
+    whole = _run(tmp_path, "whole")
+    cfg = RunConfig.from_dict(SMALL)
+
+    def stop(done: int, total: int, ev: object) -> None:
+        if done >= 300:
+            raise Interrupt
+
+    with pytest.raises(Interrupt):
+        run(cfg, tmp_path / "cut", progress=stop)
+    cut = tmp_path / "cut"
+    record = json.loads((cut / "config.json").read_text())
+    _forget(record["inputs"], "low_level")  # as if written before `low_level` existed
+    atomic_write_json(cut / "config.json", record)
+    snapshot = load_state(cut / "checkpoint.npz")
+    _forget(snapshot["inputs"], "low_level")
+    save_state(cut / "checkpoint.npz", snapshot)
+    other = RunConfig.from_dict({**SMALL, "learner_params": {"low_level": "paper"}})
+    with pytest.raises(ConfigError, match="^learner_params.low_level: the run being resumed has"):
+        run(other, cut, resume=True)
+    run(cfg, cut, resume=True)  # the default: accepted
+    for name in ("trace.npz", "evaluation.csv"):
+        assert (cut / name).read_bytes() == (whole / name).read_bytes()
 
 
 def test_resume_refuses_a_different_config(tmp_path: Path) -> None:

@@ -12,7 +12,8 @@ from sgim.competence import competence
 from sgim.config import ConfigError
 from sgim.envs import make_env
 from sgim.experiment import RunConfig, build, run
-from sgim.learners.base import Proposal
+from sgim.interest import GoalMode
+from sgim.learners.base import Proposal, Strategy
 from sgim.learners.sgim_acts import Kind, SgimActs, choose_pair, leaf_index, strategy_interest
 from sgim.memory import Memory
 from sgim.sets.data import BenchmarkSet, GridCells, TeachingSet, default_benchmark
@@ -336,26 +337,51 @@ def test_region_window_uses_the_regions_last_episodes() -> None:
     assert pair.interests()[1, 0] == pytest.approx(0.6 / 30)
 
 
-def test_region_choice_goal_from_the_tree_strategy_from_its_interest() -> None:
-    """``choice = region``: interest-mode goals from SAGG-RIAC's tree; the strategy ∝ I(s, R(g)),
-    autonomous where every I is 0; random goals keep the ∝ 1/c̄ strategies."""
-    learner = _acts(choice="region", window=1, interest={"mode_probabilities": [1.0, 0.0, 0.0]})
+def test_region_choice_goal_from_the_tree_strategy_from_its_interest(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    """``choice = region``: the goal (and its mode) is SAGG-RIAC's ``InterestModel.sample``; the
+    strategy ∝ I(s, R(g)), autonomous where every I is 0; random goals keep the random share's
+    strategy rule (``random_strategy``)."""
+    learner = _acts(choice="region", window=1)
     g = np.array([0.5, 0.0])
     for s, d in enumerate([0.1, 0.3, 0.0, 0.0, 0.0, 0.0]):
         learner.record_episode(g, s, d, 10.0)
+    picked = np.array([0.2, -0.1])
+    monkeypatch.setattr(
+        learner.sagg.interest, "sample", lambda rng: (picked.copy(), GoalMode.LOW_COMPETENCE)
+    )
     n = 4000
-    picks = np.bincount([learner._choose()[0] for _ in range(n)], minlength=6) / n
+    choices = [learner._choose() for _ in range(n)]
+    for _, goal, mode in choices[:50]:
+        np.testing.assert_array_equal(goal, picked)  # the tree's goal, not one drawn here
+        assert mode == GoalMode.LOW_COMPETENCE
+    picks = np.bincount([c[0] for c in choices], minlength=6) / n
     np.testing.assert_allclose(picks, [0.25, 0.75, 0, 0, 0, 0], atol=0.03)
     for s in (0, 1):
         learner.record_episode(g, s, 0.0, 10.0)
-    picks = np.bincount([learner._choose()[0] for _ in range(200)], minlength=6)
-    assert picks[0] == 200  # nothing has interest: the learner's own means
-    rand = _acts(choice="region", cost=90.0, interest={"mode_probabilities": [0.0, 1.0, 0.0]})
-    for s in range(6):
-        rand.record_episode(g, s, 0.0, 10.0)
-    picks = np.bincount([rand._choose()[0] for _ in range(n)], minlength=6) / n
-    w = np.array([1 / 10] + [1 / 100] * 5)
+    assert {learner._choose()[0] for _ in range(200)} == {0}  # no interest: own means
+    monkeypatch.setattr(learner.sagg.interest, "sample", lambda rng: (picked, GoalMode.RANDOM))
+    picks = np.bincount([learner._choose()[0] for _ in range(n)], minlength=6) / n
+    w = np.array([1 / 10] + [1 / 30] * 5)  # ∝ 1/c̄ at cost 20
     np.testing.assert_allclose(picks, w / w.sum(), atol=0.02)
+    by_interest = _acts(choice="region", random_strategy="interest", window=1)
+    for s, d in enumerate([0.1, 0.3, 0.0, 0.1, 0.0, 0.0]):
+        by_interest.record_episode(g, s, d, 10.0)
+    monkeypatch.setattr(by_interest.sagg.interest, "sample", lambda rng: (picked, GoalMode.RANDOM))
+    picks = np.bincount([by_interest._choose()[0] for _ in range(n)], minlength=6) / n
+    np.testing.assert_allclose(picks, [0.2, 0.6, 0, 0.2, 0, 0], atol=0.03)
+
+
+def test_zero_interest_never_chooses_a_teacher_that_refused() -> None:
+    learner = _acts(interest={"mode_probabilities": [1.0, 0.0, 0.0]})
+    g = np.array([0.5, 0.0])
+    for s in range(6):
+        learner.record_episode(g, s, 0.0, 10.0)
+    learner.refused[0] = True  # A: mimicry A and emulation A unavailable
+    picks = np.bincount([learner._choose()[0] for _ in range(3000)], minlength=6) / 3000
+    assert picks[1] == picks[2] == 0.0
+    np.testing.assert_allclose(picks[[0, 3, 4, 5]], 0.25, atol=0.035)
 
 
 def test_shown_progress_is_measured_at_the_demonstrated_outcome() -> None:
@@ -364,22 +390,23 @@ def test_shown_progress_is_measured_at_the_demonstrated_outcome() -> None:
     learner = _acts(progress_at="shown", imitations=3, cost=20.0)
     env = make_env("rare")
     rng = np.random.default_rng(3)
+    rest, eps = learner.sagg.rest_outcome, learner.params.eps_sim
     checked = 0
     while checked < 3 and len(learner.ep_delta) < 300:
+        before_memory = learner.memory.outcomes.copy()
         p = learner.ask(50)
-        social = learner.cur_demo
-        probe, before = learner.cur_probe.copy(), learner.cur_before
         r = env.execute(p.actions, rng)
         learner.tell(p, r)
-        if social and len(p) == 3:  # a whole mimicry episode in one proposal
-            gam = competence(
-                np.broadcast_to(probe, r.outcomes.shape),
-                r.outcomes,
-                learner.sagg.rest_outcome,
-                eps_sim=learner.params.eps_sim,
-            )
-            assert learner.ep_delta[-1] == pytest.approx(max(before, gam.max()) - before)
-            assert not np.array_equal(probe, learner.ep_goal[-1])  # the shown outcome, not g
+        if p.demonstrations and p.strategy[0] == Strategy.IMITATE and len(p) == 3:
+            shown = p.demonstrations[0].outcome
+            np.testing.assert_array_equal(learner.cur_probe, np.full(2, np.nan))  # episode over
+            before = -1.0  # an empty memory (module docstring)
+            if len(before_memory):
+                d2 = np.sum((before_memory - shown) ** 2, axis=1)
+                before = float(competence(shown, before_memory[np.argmin(d2)], rest, eps_sim=eps))
+            at = np.broadcast_to(shown, r.outcomes.shape)
+            own = float(competence(at, r.outcomes, rest, eps_sim=eps).max())
+            assert learner.ep_delta[-1] == pytest.approx(max(before, own) - before)
             checked += 1
     assert checked == 3
 

@@ -107,14 +107,6 @@ def record_config(out_dir: Path, record: dict[str, Any]) -> RunConfig:
         ) from None
 
 
-def check_same_config(prior: RunConfig, config: RunConfig) -> None:
-    a, b = prior.to_dict(), config.to_dict()
-    diff = [k for k in a if a[k] != b.get(k)]
-    if diff:
-        k = diff[0]
-        raise ConfigError(f"{k}: the run being resumed has {a[k]!r}, the command asks for {b[k]!r}")
-
-
 def complete_run_problem(out_dir: str | Path) -> str | None:
     """Why the run in ``out_dir`` is not complete and intact, or None if it is.
 
@@ -153,7 +145,7 @@ def complete_run_problem(out_dir: str | Path) -> str | None:
 def load_run(out: str | Path) -> dict[str, Any]:
     """Config, evaluations and (if complete) result of a run directory.
 
-    ``complete`` is None for an intact complete run, else why it is not (``complete_run_problem``).
+    ``problem`` is None for an intact complete run, else why it is not (``complete_run_problem``).
     A damaged ``config.json``, ``evaluation.csv`` or ``result.json`` raises ``ValueError`` naming
     the file.
     """

@@ -155,17 +155,19 @@ def strategy_interest(deltas: FloatArray, costs: FloatArray, window: int) -> flo
     return float(d.sum()) / total if total > 0 else float("inf")
 
 
-def choose_pair(interest: FloatArray, rng: np.random.Generator) -> tuple[int, ...]:
+def choose_pair(
+    interest: FloatArray, rng: np.random.Generator, fallback: FloatArray | None = None
+) -> tuple[int, ...]:
     """An index of ``interest`` (any shape) drawn with probability ``∝ interest``; entries of
-    ``+inf`` uniformly first; all zero: uniformly among all. NaN or negative entries are 0
-    (unavailable). One uniform draw from ``rng``."""
+    ``+inf`` uniformly first; all zero: ``∝ fallback`` (same shape; default: uniformly among
+    all). NaN or negative entries are 0 (unavailable). One uniform draw from ``rng``."""
     w = np.nan_to_num(np.asarray(interest, dtype=float).ravel(), nan=0.0, posinf=np.inf)
     w = np.where(w > 0, w, 0.0)
     inf = np.isinf(w)
     if np.any(inf):
         w = inf.astype(float)
     elif not w.sum() > 0:
-        w = np.ones_like(w)
+        w = np.ones_like(w) if fallback is None else np.asarray(fallback, dtype=float).ravel()
     cum = np.cumsum(w)
     k = int(np.searchsorted(cum, rng.random() * cum[-1], side="right"))
     k = min(k, int(np.flatnonzero(w > 0)[-1]))
@@ -293,9 +295,7 @@ class SgimActs(BuiltOnSaggRiac):
         strategies 0."""
         fallback = np.where(np.isnan(self._overall), np.inf, 0.0)
         out = np.where(np.isnan(self._own), fallback[:, None], self._own)
-        for s, (kind, i) in enumerate(self.strategies):
-            if kind != Kind.AUTONOMOUS and self.refused[i]:
-                out[s] = 0.0
+        out[self._available() == 0.0] = 0.0
         return np.asarray(out, dtype=float)
 
     def expected_cost(self, s: int) -> float:
@@ -311,10 +311,7 @@ class SgimActs(BuiltOnSaggRiac):
         """Random choice of a strategy: ``∝ 1 / c̄(s)`` over the available ones (each strategy
         gets the same expected share of the cost spent at random)."""
         w = np.array([1.0 / self.expected_cost(s) for s in range(len(self.strategies))])
-        for s, (kind, i) in enumerate(self.strategies):
-            if kind != Kind.AUTONOMOUS and self.refused[i]:
-                w[s] = 0.0
-        return w
+        return np.asarray(w * self._available(), dtype=float)
 
     def record_episode(self, goal: FloatArray, strategy: int, delta: float, cost: float) -> None:
         """Add one finished episode and update the interests (also used by tests)."""
@@ -344,14 +341,29 @@ class SgimActs(BuiltOnSaggRiac):
         return float(competence(goal, y_c, rest, eps_sim=self.params.eps_sim))
 
     # ------------------------------------------------------------------ ask / tell
+    def _available(self) -> FloatArray:
+        """1 for each strategy that can be used, 0 for those of a teacher that refused."""
+        return np.array(
+            [0.0 if k != Kind.AUTONOMOUS and self.refused[i] else 1.0 for k, i in self.strategies]
+        )
+
+    def _random_goal_strategy(self, goal: FloatArray, interest: FloatArray) -> int:
+        """The strategy of a random goal: ``∝ 1/c̄(s)``, or ``∝ I(s, R(g))`` (``interest``)."""
+        if self.params.random_strategy == "interest":
+            space = self.sagg.task_space
+            leaf = int(leaf_index(goal, self._leaf_low, self._leaf_high, space)[0])
+            here = interest[:, leaf]
+            if np.nan_to_num(here, posinf=1.0).max() > 0:
+                return choose_pair(here, self.rng)[0]
+        return choose_pair(self.random_weights(), self.rng)[0]
+
     def _choose(self) -> tuple[int, FloatArray, GoalMode]:
         rng, space = self.rng, self.sagg.task_space
         interest = self.interests()
         if self.params.choice == "region":
             goal, mode = self.sagg.interest.sample(rng)
             if mode == GoalMode.RANDOM:
-                (s,) = choose_pair(self.random_weights(), rng)
-                return s, goal, mode
+                return self._random_goal_strategy(goal, interest), goal, mode
             leaf = int(leaf_index(goal, self._leaf_low, self._leaf_high, space)[0])
             here = np.nan_to_num(interest[:, leaf], nan=0.0, posinf=np.inf)
             if not np.any(here > 0):
@@ -361,15 +373,9 @@ class SgimActs(BuiltOnSaggRiac):
         p_random = self.sagg.params.interest.mode_probabilities[1]
         if rng.random() < p_random:
             goal = rng.uniform(space.low, space.high)
-            if self.params.random_strategy == "interest":
-                leaf = int(leaf_index(goal, self._leaf_low, self._leaf_high, space)[0])
-                here = interest[:, leaf]
-                w = here if np.nan_to_num(here, posinf=1.0).max() > 0 else self.random_weights()
-                (s,) = choose_pair(w, rng)
-            else:
-                (s,) = choose_pair(self.random_weights(), rng)
-            return s, goal, GoalMode.RANDOM
-        s, leaf = choose_pair(interest, rng)
+            return self._random_goal_strategy(goal, interest), goal, GoalMode.RANDOM
+        available = np.broadcast_to(self._available()[:, None], interest.shape)
+        s, leaf = choose_pair(interest, rng, fallback=available)
         goal = rng.uniform(self._leaf_low[leaf], self._leaf_high[leaf])
         return s, goal, GoalMode.INTEREST
 
@@ -523,7 +529,7 @@ class SgimActs(BuiltOnSaggRiac):
         self.refusals = int(state["refusals"])
         e = state["episode"]
         self.cur_goal = np.asarray(e["goal"], dtype=float)
-        self.cur_probe = np.asarray(e.get("probe", e["goal"]), dtype=float)
+        self.cur_probe = np.asarray(e["probe"] if version != 1 else e["goal"], dtype=float)
         self.cur_strategy, self.cur_mode = int(e["strategy"]), int(e["mode"])
         self.cur_before, self.cur_after = float(e["before"]), float(e["after"])
         self.cur_movements, self.cur_demo = int(e["movements"]), bool(e["demo"])

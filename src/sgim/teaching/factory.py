@@ -4,14 +4,13 @@ active learner ``sgim-acts`` (``teacher.<name>.<option>``); which learner takes 
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
 import numpy as np
 
-from sgim.config import ConfigError, build_dataclass
+from sgim.config import ConfigError, build_dataclass, reading
 from sgim.envs.base import Environment
 from sgim.learners.base import (  # Teacher: re-exported, the protocol lives with the learners
     Teacher,
@@ -195,10 +194,11 @@ def _teaching_set(p: TeacherParams, env: Environment) -> TeachingSet:
     else:
         where = p.teaching_set
         try:
-            teaching = TeachingSet.load(p.teaching_set)
-        except FileNotFoundError:
-            raise ConfigError(f"teacher.teaching_set: file not found: {p.teaching_set}") from None
-        except (ValueError, json.JSONDecodeError) as exc:
+            with reading("teacher.teaching_set", p.teaching_set, "teaching-set", "JSON"):
+                teaching = TeachingSet.load(p.teaching_set)
+        except ConfigError:  # from reading(): already names the field
+            raise
+        except (ValueError, RecursionError) as exc:  # JSONDecodeError is a ValueError
             raise ConfigError(f"teacher.teaching_set: {p.teaching_set}: {exc}") from None
     n_a, n_y = env.motor_space.dim, env.outcome_space.dim
     if teaching.actions.shape[1] != n_a or teaching.outcomes.shape[1] != n_y:
