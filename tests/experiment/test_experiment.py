@@ -17,7 +17,7 @@ import pytest
 from sgim.budget import exact_replays, replay_share
 from sgim.config import ConfigError
 from sgim.experiment import RunConfig, run
-from sgim.io import atomic_write_json, load_state, save_state
+from sgim.io import atomic_write_json
 from sgim.learners.sagg_riac import PAPER_LOW_LEVEL
 
 SMALL = {"env": "arm3", "movements": 600, "eval_every": 200, "seed": 3}
@@ -100,10 +100,9 @@ def _forget(inputs: dict[str, Any], key: str) -> None:
     del inputs["config"]["learner_params"][key]
 
 
-def test_resume_of_a_run_recorded_before_a_parameter_existed(tmp_path: Path) -> None:
-    """A parameter missing from the run's records (added to sgim later) is accepted at its
-    default, refused at any other value, naming it."""
-    whole = _run(tmp_path, "whole")
+def test_resume_refuses_a_run_recorded_before_a_parameter_existed(tmp_path: Path) -> None:
+    """A parameter missing from the run's records (added to sgim later) is refused whatever its
+    value (its default need not be what that sgim did), with a message that says why."""
     cfg = RunConfig.from_dict(SMALL)
 
     def stop(done: int, total: int, ev: object) -> None:
@@ -116,15 +115,8 @@ def test_resume_of_a_run_recorded_before_a_parameter_existed(tmp_path: Path) -> 
     record = json.loads((cut / "config.json").read_text())
     _forget(record["inputs"], "low_level")  # as if written before `low_level` existed
     atomic_write_json(cut / "config.json", record)
-    snapshot = load_state(cut / "checkpoint.npz")
-    _forget(snapshot["inputs"], "low_level")
-    save_state(cut / "checkpoint.npz", snapshot)
-    other = RunConfig.from_dict({**SMALL, "learner_params": {"low_level": "paper"}})
-    with pytest.raises(ConfigError, match="^learner_params.low_level: the run being resumed has"):
-        run(other, cut, resume=True)
-    run(cfg, cut, resume=True)  # the default: accepted
-    for name in ("trace.npz", "evaluation.csv"):
-        assert (cut / name).read_bytes() == (whole / name).read_bytes()
+    with pytest.raises(ConfigError, match="^learner_params.low_level: .* without this parameter"):
+        run(cfg, cut, resume=True)
 
 
 def test_resume_refuses_a_different_config(tmp_path: Path) -> None:

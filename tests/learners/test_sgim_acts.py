@@ -136,7 +136,7 @@ def _acts(seed: int = 0, cost: float = 20.0, **params: object) -> SgimActs:
 
 
 def test_interest_matrix_from_recorded_episodes() -> None:
-    learner = _acts(window=2)
+    learner = _acts(window=2, window_of="pair")
     labels = [learner.strategy_label(s) for s in range(len(learner.strategies))]
     assert labels == [
         "autonomous",
@@ -245,7 +245,7 @@ def test_requests_on_rare_concentrate_on_the_specialist_of_the_rare_region() -> 
         far = social & (g[:, 0] > 0.33)  # B's half
         to_a_rare += list(kinds[rare, 1] == 0)
         to_a_far += list(kinds[far, 1] == 0)
-    # measured: 71 requests about the rare square, 69 % to A; 222 in B's half, 21 % to A
+    # measured: 55 requests about the rare square, 67 % to A; 152 in B's half, 24 % to A
     assert len(to_a_rare) >= 40 and len(to_a_far) >= 40
     assert np.mean(to_a_rare) >= 0.6
     assert np.mean(to_a_far) <= 0.35
@@ -317,8 +317,9 @@ def test_a_version_1_state_loads_with_the_goal_as_probe() -> None:
 
 
 def test_region_window_uses_the_regions_last_episodes() -> None:
-    """``window_of = region``: I(s, R) over the episodes of s among R's last ``window``."""
-    learner = _acts(window=2, window_of="region")
+    """``window_of = region`` (the default): I(s, R) over the episodes of s among R's last
+    ``window``."""
+    learner = _acts(window=2)
     g = np.array([0.5, 0.0])
     learner.record_episode(g, 0, 0.4, 10.0)
     learner.record_episode(g, 1, 0.6, 30.0)
@@ -331,7 +332,7 @@ def test_region_window_uses_the_regions_last_episodes() -> None:
     assert interest[0] == pytest.approx(0.3 / 20)
     assert interest[1] == 0.0  # tried, but not among the region's last two: no interest
     assert np.isinf(interest[2:]).all()  # never tried anywhere
-    pair = _acts(window=2)  # the default: the pair's own last two, however old
+    pair = _acts(window=2, window_of="pair")  # the pair's own last two, however old
     for s, d, c in ((0, 0.4, 10.0), (1, 0.6, 30.0), (0, 0.1, 10.0), (0, 0.2, 10.0)):
         pair.record_episode(g, s, d, c)
     assert pair.interests()[1, 0] == pytest.approx(0.6 / 30)
@@ -343,7 +344,7 @@ def test_region_choice_goal_from_the_tree_strategy_from_its_interest(
     """``choice = region``: the goal (and its mode) is SAGG-RIAC's ``InterestModel.sample``; the
     strategy ∝ I(s, R(g)), autonomous where every I is 0; random goals keep the random share's
     strategy rule (``random_strategy``)."""
-    learner = _acts(choice="region", window=1)
+    learner = _acts(choice="region", window=1, window_of="pair")
     g = np.array([0.5, 0.0])
     for s, d in enumerate([0.1, 0.3, 0.0, 0.0, 0.0, 0.0]):
         learner.record_episode(g, s, d, 10.0)
@@ -365,7 +366,7 @@ def test_region_choice_goal_from_the_tree_strategy_from_its_interest(
     picks = np.bincount([learner._choose()[0] for _ in range(n)], minlength=6) / n
     w = np.array([1 / 10] + [1 / 30] * 5)  # ∝ 1/c̄ at cost 20
     np.testing.assert_allclose(picks, w / w.sum(), atol=0.02)
-    by_interest = _acts(choice="region", random_strategy="interest", window=1)
+    by_interest = _acts(choice="region", random_strategy="interest", window=1, window_of="pair")
     for s, d in enumerate([0.1, 0.3, 0.0, 0.1, 0.0, 0.0]):
         by_interest.record_episode(g, s, d, 10.0)
     monkeypatch.setattr(by_interest.sagg.interest, "sample", lambda rng: (picked, GoalMode.RANDOM))
@@ -510,6 +511,7 @@ def test_random_share_strategy_frequencies(mode: str) -> None:
     """Random goals only (mode probabilities 0, 1, 0): the strategy ∝ 1/c̄ or ∝ I(s, R(g))."""
     learner = _acts(
         cost=90.0,
+        window_of="pair",
         random_strategy=mode,
         interest={"mode_probabilities": [0.0, 1.0, 0.0]},
     )

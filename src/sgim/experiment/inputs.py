@@ -51,33 +51,21 @@ def run_inputs(setup: Setup) -> dict[str, Any]:
     return {"config": json_value(d), "files": files, "sgim": __version__}
 
 
-def input_defaults(setup: Setup) -> dict[str, Any]:
-    """The defaults of the learner's (and a teaching learner's teacher's) parameters, shaped as
-    ``run_inputs(setup)["config"]``: a parameter missing from a run recorded before it existed
-    compares equal when the command gives it its default (``check_inputs``)."""
-    out: dict[str, Any] = {}
-    params = getattr(setup.learner, "params", None)
-    if dataclasses.is_dataclass(params) and not isinstance(params, type):
-        out["learner_params"] = dataclass_to_dict(type(params)())
-    from sgim.teaching.factory import TEACHING_LEARNERS, TeacherParams
-
-    if setup.config.learner in TEACHING_LEARNERS:
-        out["teacher"] = dataclass_to_dict(TeacherParams())
-    return dict(json_value(out))
-
-
-def check_inputs(
-    stored: Any, current: dict[str, Any], where: str, defaults: dict[str, Any] | None = None
-) -> None:
+def check_inputs(stored: Any, current: dict[str, Any], where: str) -> None:
     """Refuse to continue a run whose recorded inputs differ from ``current``, naming the input.
 
-    A key absent from the record (a parameter added to sgim after the run started) is equal when
-    ``current`` gives it its value in ``defaults`` (``input_defaults``)."""
+    A parameter absent from the record was added to sgim after the run started: refused too
+    (its default need not reproduce what that sgim did), with a message that says so."""
     if not isinstance(stored, dict):
         raise ConfigError(f"out: {where} has no valid record of its inputs")
-    diff = _first_diff(stored.get("config"), current["config"], "", defaults or {})
+    diff = _first_diff(stored.get("config"), current["config"], "")
     if diff is not None:
         key, old, new = diff
+        if old is _ABSENT:
+            raise ConfigError(
+                f"{key}: the run being resumed was recorded by an sgim without this parameter "
+                f"(now {new!r}); finish it with that sgim or start a new run ({where})"
+            )
         raise ConfigError(
             f"{key}: the run being resumed has {old!r}, the command asks for {new!r} ({where})"
         )
@@ -107,16 +95,14 @@ def check_same_config(prior: RunConfig, config: RunConfig) -> None:
         raise ConfigError(f"{k}: the run being resumed has {a[k]!r}, the command asks for {b[k]!r}")
 
 
-_NO_DEFAULT = object()
+#: a key missing from a recorded configuration
+_ABSENT = object()
 
 
-def _first_diff(a: Any, b: Any, prefix: str, defaults: Any) -> tuple[str, Any, Any] | None:
+def _first_diff(a: Any, b: Any, prefix: str) -> tuple[str, Any, Any] | None:
     if isinstance(a, dict) and isinstance(b, dict):
-        d = defaults if isinstance(defaults, dict) else {}
         for k in sorted(set(a) | set(b)):
-            if k not in a and k in b and d.get(k, _NO_DEFAULT) == b[k]:
-                continue  # added after the run started, and left at its default
-            diff = _first_diff(a.get(k), b.get(k), f"{prefix}.{k}" if prefix else k, d.get(k))
+            diff = _first_diff(a.get(k, _ABSENT), b.get(k), f"{prefix}.{k}" if prefix else k)
             if diff is not None:
                 return diff
         return None

@@ -21,7 +21,7 @@ from threadpoolctl import threadpool_limits
 from sgim.budget import budget
 from sgim.config import ConfigError
 from sgim.experiment.evaluation import Evaluation, evaluate
-from sgim.experiment.inputs import check_inputs, check_same_config, input_defaults, run_inputs
+from sgim.experiment.inputs import check_inputs, check_same_config, run_inputs
 from sgim.experiment.run_config import RunConfig, Setup, build
 from sgim.experiment.rundir import (
     CHECKPOINT_FILE,
@@ -126,16 +126,15 @@ def _locked_run(
                 "or choose another directory"
             )
         prior = record_config(out_dir, record)
-        defaults = input_defaults(setup)
         if "inputs" in record:
-            check_inputs(record["inputs"], inputs, f"the run in {out_dir}", defaults)
+            check_inputs(record["inputs"], inputs, f"the run in {out_dir}")
         else:  # written by an sgim without input records
             check_same_config(prior, config)
         if (out_dir / RESULT_FILE).is_file():
             if complete_run_problem(out_dir) is None:
                 result: dict[str, Any] = json.loads((out_dir / RESULT_FILE).read_text())
                 if "inputs" in result:
-                    check_inputs(result["inputs"], inputs, f"{out_dir / RESULT_FILE}", defaults)
+                    check_inputs(result["inputs"], inputs, f"{out_dir / RESULT_FILE}")
                 return result
             # damaged after completion: run it again from the start (same seed, same files)
             for name in (RESULT_FILE, TRACE_FILE, EVALUATION_FILE, CHECKPOINT_FILE):
@@ -163,7 +162,7 @@ def _loop(
                 f"checkpoint: {checkpoint} is unreadable ({exc}); delete it to restart the run"
             ) from None
         if "inputs" in snapshot:
-            check_inputs(snapshot["inputs"], inputs, str(checkpoint), input_defaults(setup))
+            check_inputs(snapshot["inputs"], inputs, str(checkpoint))
         try:
             movement = _restore(snapshot, setup, trace, evaluations, timing)
         except (KeyError, TypeError, ValueError) as exc:

@@ -24,8 +24,10 @@ outcome in memory nearest to ``g`` (``γ = -1`` with an empty memory; algorithms
     c_e = n_e * movement_cost + (teacher cost if a demonstration was given),
 
 ``n_e`` the movements of the episode. **Interest** of strategy ``s`` in region ``R`` (a leaf of
-SAGG-RIAC's tree), over ``W(s, R)`` = the last ``window`` episodes of ``s`` whose goal lies in
-``R``:
+SAGG-RIAC's tree), over ``W(s, R)`` = the episodes of ``s`` among the last ``window`` episodes
+(of any strategy) whose goal lies in ``R``, so that a strategy not used lately in a region has
+no interest there (``window_of = "region"``; ``"pair"``: the last ``window`` episodes of ``s`` in
+``R``, however old):
 
     I(s, R) = Σ_{e in W(s, R)} Δ_e / Σ_{e in W(s, R)} c_e,
 
@@ -41,15 +43,13 @@ is drawn with probability ``∝ I(s, R)`` over all available pairs and ``g`` is 
 ``R`` (``GoalMode.INTEREST``). Pairs of infinite interest are drawn uniformly before any
 other; all zero: uniformly.
 
-Variants (parameters; docs/sgim_acts.md §2 and §4.3 measure them; none is the default):
-``window_of = "region"`` takes ``W(s, R)`` as the episodes of ``s`` among the last ``window``
-episodes in ``R`` (a strategy not used lately in a region has no interest there);
+Variants (parameters; docs/sgim_acts.md §2 and §4.3 measure them, with ``window_of``):
 ``choice = "region"`` draws the goal by SAGG-RIAC's interest model and then ``s ∝ I(s, R(g))``
 (autonomous where all are 0); ``progress_at = "shown"`` measures a social episode's ``Δ`` at the
 shown outcome ``y_d``, from the learner's own movements only.
 
-``state()``/``load_state()`` (``STATE_VERSION``; version 1 states load, the probe being the goal)
-hold everything, so a run resumes exactly.
+``state()``/``load_state()`` (``STATE_VERSION``; a version-1 state loads with the goal as the
+probe) hold everything, so a run resumes exactly.
 """
 
 from __future__ import annotations
@@ -124,10 +124,10 @@ class SgimActsParams(SaggRiacParams):
     #: the learner's own movements (``shown``), or at the requested goal (``goal``; autonomous
     #: episodes always use their goal)
     progress_at: Literal["shown", "goal"] = "goal"
-    #: the window of ``I(s, R)``: the last ``window`` episodes of ``s`` in ``R`` (``pair``), or
-    #: the episodes of ``s`` among the last ``window`` episodes in ``R`` of any strategy
-    #: (``region``: a strategy not used lately in a region has no interest there)
-    window_of: Literal["pair", "region"] = "pair"
+    #: the window of ``I(s, R)``: the episodes of ``s`` among the last ``window`` episodes in
+    #: ``R`` of any strategy (``region``: a strategy not used lately in a region has no interest
+    #: there), or the last ``window`` episodes of ``s`` in ``R`` however old (``pair``)
+    window_of: Literal["region", "pair"] = "region"
     #: how a goal and a strategy are chosen: a pair ``(s, R)`` by ``I(s, R)`` (``joint``), or
     #: the goal by SAGG-RIAC's interest model and then the strategy by ``I(s, R(g))``,
     #: autonomous where no strategy has interest there (``region``)
