@@ -31,7 +31,7 @@ no interest there (``window_of = "region"``; ``"pair"``: the last ``window`` epi
 
     I(s, R) = Σ_{e in W(s, R)} Δ_e / Σ_{e in W(s, R)} c_e,
 
-progress per unit of cost. A pair with no episode has ``I = 0`` (it is reached through the
+progress per unit of cost. A pair with no episode in its window has ``I = 0`` (it is reached through the
 random choices below), except that a strategy never tried has ``I = +inf`` everywhere (each is
 tried once). A strategy whose teacher is out of budget (it refused) is no longer available.
 
@@ -110,7 +110,8 @@ class SgimActsParams(SaggRiacParams):
     imitations: int = 10
     #: half-width of the uniform action noise of a mimicry movement
     epsilon: float = 0.05
-    #: episodes per (strategy, region) in the interest
+    #: episodes in the interest's window: the region's last ones (``region``) or the
+    #: strategy's in the region (``pair``)
     window: int = 5
     #: cost of one movement (a teacher's cost is in the same unit)
     movement_cost: float = 1.0
