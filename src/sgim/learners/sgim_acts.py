@@ -31,9 +31,10 @@ no interest there (``window_of = "region"``; ``"pair"``: the last ``window`` epi
 
     I(s, R) = Σ_{e in W(s, R)} Δ_e / Σ_{e in W(s, R)} c_e,
 
-progress per unit of cost. A pair with no episode in its window has ``I = 0`` (it is reached through the
-random choices below), except that a strategy never tried has ``I = +inf`` everywhere (each is
-tried once). A strategy whose teacher is out of budget (it refused) is no longer available.
+progress per unit of cost. A pair with no episode in its window has ``I = 0`` (it is reached
+through the random choices below), except that a strategy never tried has ``I = +inf``
+everywhere (each is tried once). A strategy whose teacher is out of budget (it refused) is no
+longer available.
 
 **Choice** (SAGG-RIAC's share of random choices kept, ``interest.mode_probabilities[1]``): with
 that probability the goal is uniform in the task space and ``s`` is drawn with probability

@@ -271,8 +271,8 @@ def teachers_preset(env: str) -> Preset:
     )
 
 
-#: ``teachers`` runs on ``rare-hidden``, whose isolated square SAGG-RIAC rarely finds alone (1 of 20 runs; on
-#: ``rare`` it does, and a teacher barely matters: ``teachers-rare``, docs/sgim_acts.md)
+#: ``teachers`` runs on ``rare-hidden``, whose isolated square SAGG-RIAC rarely finds alone (1 run
+#: of 20; on ``rare`` it does, and a teacher barely matters: ``teachers-rare``, docs/sgim_acts.md)
 PRESETS["teachers"] = teachers_preset("rare-hidden")
 PRESETS["teachers-rare"] = teachers_preset("rare")
 PRESETS["teachers-fishing"] = teachers_preset("fishing")
