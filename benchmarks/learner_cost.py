@@ -103,6 +103,8 @@ def main() -> None:
     args = parser.parse_args()
     sizes = sorted(args.sizes)
     rows: list[dict[str, Any]] = []
+    # untimed warm-up: the first timed row otherwise pays for first calls (imports, caches)
+    time_learner(args.joints[0], sizes[0], 200, args.seed, args.variants[0])
     for joints in args.joints:
         for size in sizes:
             for variant in args.variants:  # interleaved: the variants see the same load
