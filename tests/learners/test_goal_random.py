@@ -72,18 +72,3 @@ def test_tell_returns_the_competences_and_keeps_failed_movements_out_of_memory()
     failed = Outcomes(np.zeros((1, 2)), np.array([Status.TIMEOUT], np.int8))
     learner.tell(p, failed)
     assert len(learner.memory) == 1
-
-
-def test_state_round_trip_resumes_exactly() -> None:
-    a = _learner(seed=6)
-    for _ in range(40):
-        p = a.ask()
-        a.tell(p, _outcomes(p.actions))
-    b = _learner(seed=99)
-    b.load_state(a.state())
-    for _ in range(20):
-        pa, pb = a.ask(), b.ask()
-        np.testing.assert_array_equal(pa.goals, pb.goals)
-        np.testing.assert_array_equal(pa.actions, pb.actions)
-        a.tell(pa, _outcomes(pa.actions))
-        b.tell(pb, _outcomes(pb.actions))

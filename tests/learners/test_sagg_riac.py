@@ -9,16 +9,16 @@ from sgim.config import ConfigError
 from sgim.envs.base import Outcomes
 from sgim.learners import LearnerContext, SaggRiac, make_learner
 from sgim.spaces import Box, FloatArray
-from sgim.types import SAGG_RIAC
+from sgim.types import GOAL_RANDOM, SAGG_RIAC
 
 MOTOR = Box([-1.0, -1.0, -1.0], [1.0, 1.0, 1.0])
 TASK = Box([-2.0, -2.0], [2.0, 2.0])
 REST = np.zeros(2)
 
 
-def _learner(seed: int = 0, **params: object) -> SaggRiac:
+def _learner(seed: int = 0, name: str = SAGG_RIAC, **params: object) -> SaggRiac:
     ctx = LearnerContext(MOTOR, TASK, REST, np.random.default_rng(seed))
-    learner = make_learner(SAGG_RIAC, ctx, dict(params))
+    learner = make_learner(name, ctx, dict(params))
     assert isinstance(learner, SaggRiac)
     return learner
 
@@ -46,10 +46,11 @@ def test_one_goal_in_the_task_space_per_ask() -> None:
     assert len(learner.memory) == 30
 
 
-def test_state_round_trip_resumes_exactly() -> None:
-    a = _learner(seed=5)
+@pytest.mark.parametrize("name", [SAGG_RIAC, GOAL_RANDOM])
+def test_state_round_trip_resumes_exactly(name: str) -> None:
+    a = _learner(seed=5, name=name)
     _drive(a, 40)
-    b = _learner(seed=123)
+    b = _learner(seed=123, name=name)
     b.load_state(a.state())
     for _ in range(20):
         pa, pb = a.ask(), b.ask()

@@ -308,6 +308,7 @@ def test_state_version_is_checked() -> None:
 def test_a_version_1_state_loads_with_the_goal_as_probe() -> None:
     learner = _acts()
     _drive(learner, 37)  # inside an episode
+    assert np.isfinite(learner.cur_goal).all()
     state = learner.state()
     state["version"] = 1
     del state["episode"]["probe"]

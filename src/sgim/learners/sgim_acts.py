@@ -453,13 +453,15 @@ class SgimActs(BuiltOnSaggRiac):
         gamma = self.sagg.tell(proposal, outcomes)
         ok = outcomes.ok
         if np.any(ok):
-            reached = np.asarray(outcomes.outcomes, dtype=float)[ok]
-            at_probe = competence(
-                np.broadcast_to(self.cur_probe, reached.shape),
-                reached,
-                self.sagg.rest_outcome,
-                eps_sim=self.params.eps_sim,
-            )
+            at_probe = gamma[ok]  # the movements' competences at the episode's goal
+            if not np.array_equal(self.cur_probe, self.cur_goal):  # progress_at = shown
+                reached = np.asarray(outcomes.outcomes, dtype=float)[ok]
+                at_probe = competence(
+                    np.broadcast_to(self.cur_probe, reached.shape),
+                    reached,
+                    self.sagg.rest_outcome,
+                    eps_sim=self.params.eps_sim,
+                )
             self.cur_after = max(self.cur_after, float(np.max(at_probe)))
         self.cur_movements += len(proposal)
         if not len(self.pending) and not self.emulations and not self.autonomous:

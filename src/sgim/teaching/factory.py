@@ -4,7 +4,6 @@ active learner ``sgim-acts`` (``teacher.<name>.<option>``); which learner takes 
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 from typing import Any, Literal
 
@@ -24,6 +23,7 @@ from sgim.teaching.teachers import (
     FileTeacher,
     Knowledge,
     ScriptedTeacher,
+    check_knowledge,
 )
 from sgim.types import DEMOS_ONLY, SGIM_ACTS, SGIM_D
 
@@ -70,14 +70,7 @@ class TeacherParams:
     budget: int | None = None
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.noise_sd) and self.noise_sd >= 0):
-            raise ValueError(f"noise_sd must be >= 0, got {self.noise_sd}")
-        if not (math.isfinite(self.cost) and self.cost >= 0):
-            raise ValueError(f"cost must be >= 0, got {self.cost}")
-        if self.budget is not None and self.budget < 0:
-            raise ValueError(f"budget must be >= 0, got {self.budget}")
-        if self.region is not None and not self.region:
-            raise ValueError("region must hold at least one box [[low...], [high...]]")
+        check_knowledge(self.noise_sd, self.cost, self.budget, self.region)
         if self.period < 1:
             raise ValueError(f"period must be >= 1, got {self.period}")
         if self.first < 0:

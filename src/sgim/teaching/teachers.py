@@ -37,6 +37,7 @@ nearest to ``goal`` (the first among ties), then applies noise / drops the actio
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Literal
@@ -70,6 +71,21 @@ def reached_mask(memory: Memory, targets: FloatArray, radius: FloatArray) -> np.
     return np.asarray(dist[:, 0] <= radius)
 
 
+def check_knowledge(
+    noise_sd: float, cost: float, budget: int | None, region: Sequence[Any] | None
+) -> None:
+    """The ranges of a teacher's ``Knowledge`` fields (also checked where a configuration's
+    ``teacher`` table enters, ``TeacherParams``); ``ValueError`` naming the field."""
+    if not (math.isfinite(noise_sd) and noise_sd >= 0):
+        raise ValueError(f"noise_sd must be >= 0, got {noise_sd!r}")
+    if not (math.isfinite(cost) and cost >= 0):
+        raise ValueError(f"cost must be >= 0, got {cost!r}")
+    if budget is not None and budget < 0:
+        raise ValueError(f"budget must be >= 0, got {budget!r}")
+    if region is not None and not region:
+        raise ValueError("region must hold at least one box [[low...], [high...]]")
+
+
 @dataclass(frozen=True)
 class Knowledge:
     """What makes a teacher less than omniscient (module docstring).
@@ -89,16 +105,9 @@ class Knowledge:
     motor_space: Box | None = None
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.noise_sd) and self.noise_sd >= 0):
-            raise ValueError(f"noise_sd must be a finite number >= 0, got {self.noise_sd!r}")
+        check_knowledge(self.noise_sd, self.cost, self.budget, self.region)
         if self.noise_sd > 0 and self.motor_space is None:
             raise ValueError("noise_sd > 0 needs the motor space (to clip noisy actions)")
-        if not (math.isfinite(self.cost) and self.cost >= 0):
-            raise ValueError(f"cost must be a finite number >= 0, got {self.cost!r}")
-        if self.budget is not None and self.budget < 0:
-            raise ValueError(f"budget must be >= 0, got {self.budget!r}")
-        if self.region is not None and not self.region:
-            raise ValueError("region must hold at least one box")
 
     def knows(self, outcomes: FloatArray) -> np.ndarray:
         """Whether each outcome lies in one of the region's (closed) boxes."""
@@ -291,6 +300,7 @@ __all__ = [
     "Choice",
     "FileTeacher",
     "Knowledge",
+    "check_knowledge",
     "ScriptedTeacher",
     "Teacher",
     "reached_mask",
