@@ -384,8 +384,9 @@ def test_tree_ranges_are_the_base_factor_digits_of_the_block_count() -> None:
 
 @pytest.mark.parametrize("n_a", [3, 16])
 def test_on_demand_neighbourhoods_stay_exact_as_the_memory_grows(n_a: int) -> None:
-    """The kd-tree tier (3-D) and the per-point cache extended by the new actions only (16-D),
-    with coarse values (many ties) and the same points asked again after inserts."""
+    """The per-point cache extended by the new actions only, in the kd-tree tier (3-D: only the
+    trees holding new rows are asked) and the scanned one (16-D), with coarse values (many ties)
+    and the same points asked again after inserts."""
     rng = np.random.default_rng(n_a)
     A = np.round(rng.uniform(-1, 1, (1500, n_a)), 1)
     A[1000:1100] = A[:100]
@@ -405,10 +406,9 @@ def test_on_demand_neighbourhoods_stay_exact_as_the_memory_grows(n_a: int) -> No
                     np.testing.assert_array_equal(kidx[j], bi)
                     assert var[j] == outcome_variance(mem.outcomes[bi])
         assert (mem._aindex is None) == (n_a > memory_module._TREE_MAX_DIM)
-        if mem._aindex is None:
-            assert mem._hood_k == 6 and int(mem._hood_at[5]) > 1400
-        else:
-            assert mem._aindex.tree is not None
+        assert mem._hood_k == 6 and int(mem._hood_at[5]) > 1400  # the cache served point 5
+        if mem._aindex is not None:
+            assert len(mem._aindex.trees) >= 2  # answers merged across straddling trees
 
 
 def test_resumed_run_ends_identical_to_uninterrupted_run() -> None:

@@ -27,7 +27,7 @@ def _as_points(name: str, value: ArrayLike) -> FloatArray:
     x = np.asarray(value, dtype=float)
     if x.ndim not in (1, 2) or x.shape[-1] == 0:
         raise ValueError(f"{name} must have shape (n_y,) or (B, n_y), got {x.shape}")
-    if not np.all(np.isfinite(x)):
+    if not np.isfinite(x).all():
         raise ValueError(f"{name} must be finite, got {x.tolist()}")
     return x
 

@@ -402,7 +402,7 @@ class InterestModel:
         g = np.asarray(goal, dtype=float)
         if g.shape != (self._dim,):
             raise ValueError(f"goal must have shape ({self._dim},), got {g.shape}")
-        if not np.all(np.isfinite(g)):
+        if not np.isfinite(g).all():
             raise ValueError(f"goal must be finite, got {g.tolist()}")
         try:
             c = float(competence)

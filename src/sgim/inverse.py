@@ -50,6 +50,7 @@ comparison that chose this rule.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from typing import Literal
 
 import numpy as np
@@ -274,13 +275,13 @@ class InverseModel:
         lam = self.ridge * float(np.trace(gram))
         if not lam > 0.0:  # all neighbours are one action: nothing to fit
             return a0.copy()
-        jac = dy.T @ np.linalg.solve(gram + lam * np.eye(len(kidx)), da)  # (n_y, n_a)
+        jac = dy.T @ np.linalg.solve(gram + lam * _identity(len(kidx)), da)  # (n_y, n_a)
         jjt = jac @ jac.T
         mu = self.damping * float(np.trace(jjt))
         if not mu > 0.0:  # the outcomes do not vary over the neighbourhood
             return a0.copy()
         y_hat = y_m + jac @ (a0 - a_m)
-        step = jac.T @ np.linalg.solve(jjt + mu * np.eye(memory.n_y), g - y_hat)
+        step = jac.T @ np.linalg.solve(jjt + mu * _identity(memory.n_y), g - y_hat)
         radius = float(np.sqrt(action_sq_distances(a, a0).max()))
         norm = float(np.sqrt(step @ step))
         limit = self.step_limit * radius
@@ -368,7 +369,7 @@ def _checked_goals(memory: Memory, g: FloatArray, motor_space: Box) -> FloatArra
         raise ValueError(
             f"goal must have shape ({memory.n_y},) or (Q, {memory.n_y}), got {g.shape}"
         )
-    if not np.all(np.isfinite(goals)):
+    if not np.isfinite(goals).all():
         raise ValueError(f"goal must be finite, got {goals.tolist()}")
     return goals
 
@@ -385,6 +386,15 @@ def _distinct_neighbours(memory: Memory, p: int, k: int) -> IntArray:
         if len(keep) >= k or want >= n:
             return keep
         want = min(2 * want, n)
+
+
+@cache
+def _identity(n: int) -> FloatArray:
+    """``np.eye(n)``, made once per size (read-only; the local-linear fit asks for it twice per
+    movement)."""
+    eye = np.eye(n)
+    eye.flags.writeable = False
+    return eye
 
 
 def _finite_real(v: object) -> bool:

@@ -10,8 +10,8 @@ and, for each of the ``l_max`` candidates, its ``k_max`` nearest neighbours amon
   buffer ``[b, n)`` of fewer than 2048 points, so the amortised build cost per insert is
   O(log^2 n), nothing is rebuilt per movement and a query asks a few trees (:class:`_Tiers`).
 * **Action queries on demand** (``neighbourhood_k=None``): up to 12-D a kd-tree tier like the
-  outcomes' (buffer filtered by the float32 scan below); above, the float32 scan, with each asked
-  point's neighbourhood cached so that asking it again scans only the actions added since.
+  outcomes' (buffer filtered by the float32 scan below); above, the float32 scan. Each asked
+  point's neighbourhood is cached, so that asking it again searches only the actions added since.
 * **Kept action neighbourhoods** ``K_p`` (``neighbourhood_k`` set: the ``k`` nearest stored
   actions of each stored action ``a_p``, ``p`` itself included) are kept for every point and
   updated exactly on each insert: a new action ``x`` enters ``K_p`` iff ``D(x, a_p)`` is below
@@ -215,6 +215,23 @@ class _Tiers:
                 last = np.minimum(last, np.asarray(dist, dtype=float).reshape(nq, m)[:, -1])
         return found, last
 
+    def ask_one(self, x: FloatArray, kk: int, extra: int, since: int = 0) -> tuple[IntArray, float]:
+        """:meth:`ask` for one point ``x`` ``(d,)``, asking only the trees with rows at or after
+        ``since``: their global row indices, concatenated, and the smallest farthest distance."""
+        last = math.inf
+        found: list[IntArray] = []
+        for start, end, tree in self.trees:
+            if end <= since:
+                continue
+            m = min(kk + extra, end - start)  # >= 2: a tree holds at least BLOCK rows
+            dist, loc = tree.query(x, k=m)
+            found.append(loc + start)
+            if m < end - start:
+                last = min(last, float(dist[-1]))
+        if len(found) == 1:
+            return found[0], last
+        return (np.concatenate(found) if found else np.empty(0, dtype=np.int64)), last
+
 
 class _OutcomeIndex(_Tiers):
     """Exact kNN over a growing outcome array (:class:`_Tiers`), re-scored with
@@ -231,9 +248,7 @@ class _OutcomeIndex(_Tiers):
         if not self.trees:
             ix = np.flatnonzero(d2 <= np.partition(d2, kk - 1)[kk - 1]) if n > kk else None
         else:
-            found, lasts = self.ask(q[None, :], kk, extra)
-            tix = np.concatenate([f[0] for f in found])
-            last = float(lasts[0])
+            tix, last = self.ask_one(q, kk, extra)
             td2 = _sq_cols(yt[:, tix], q)
             if tix.shape[0] >= kk:  # buffer points beyond the trees' kk-th cannot be in the top kk
                 ix = np.flatnonzero(d2 <= np.partition(td2, kk - 1)[kk - 1])
@@ -582,7 +597,7 @@ class Memory:
             arr = arr[None, :]
         if arr.ndim != 2 or arr.shape[1] != dim:
             raise ValueError(f"{name} must have shape ({dim},) or (Q, {dim}), got {np.shape(q)}")
-        if not np.all(np.isfinite(arr)):
+        if not np.isfinite(arr).all():
             raise ValueError(f"{name} must be finite, got {arr.tolist()}")
         return np.ascontiguousarray(arr), single
 
@@ -634,28 +649,51 @@ class Memory:
             return np.sqrt(d2[0]), ix[0]
         return np.sqrt(d2), ix
 
-    def _nearest_action_sq(self, x: FloatArray, kk: int) -> tuple[FloatArray, IntArray]:
-        """Exact squared distances and indices of the ``kk`` stored actions nearest to ``x``."""
+    def _nearest_action_sq(
+        self,
+        x: FloatArray,
+        kk: int,
+        since: int = 0,
+        known: tuple[FloatArray, IntArray] | None = None,
+    ) -> tuple[FloatArray, IntArray]:
+        """Exact squared distances and indices of the ``kk`` stored actions nearest to ``x``.
+
+        ``known``: the exact ``kk`` nearest among the first ``since`` actions (a cached answer);
+        then only the actions added since are searched: the ``kk`` nearest of all are among the
+        known ones and those of ``[since, n)`` at most as far as the known ``kk``-th.
+        """
         if kk == 0:
             return np.empty(0), np.empty(0, dtype=np.int64)
         xx = float(x @ x)
+        bound = np.inf if known is None else float(known[0][-1])
         t = self._aindex
-        if t is None or t.tree is None or not xx <= _MAX_NORM2:
-            d2, ix = self._action_candidates(x, xx, kk, 0, np.inf)
-            order = np.argsort(d2, kind="stable")[:kk]  # ix ascending: ties by index
+        if t is None or t.tree_end <= since or not xx <= _MAX_NORM2:
+            d2, ix = self._action_candidates(x, xx, kk, since, bound)
+            if known is not None:
+                d2 = np.concatenate((known[0], d2))
+                ix = np.concatenate((known[1], ix))
+                order = np.lexsort((ix, d2))[:kk]
+            else:
+                order = np.argsort(d2, kind="stable")[:kk]  # ix ascending: ties by index
             return d2[order], ix[order]
         extra = 1
         while True:  # kd-tree tiers [0, tree_end) and scanned buffer (see _Tiers)
-            found, lasts = t.ask(x[None, :], kk, extra)
-            tix = np.concatenate([f[0] for f in found])
+            tix, last = t.ask_one(x, kk, extra, since)
+            if since:  # a tree straddling ``since``: its older rows are in ``known``
+                tix = tix[tix >= since]
             td2 = action_sq_distances(self._a[tix], x)
-            bound = float(np.partition(td2, kk - 1)[kk - 1]) if tix.shape[0] >= kk else np.inf
+            if known is None and tix.shape[0] >= kk:
+                bound = float(np.partition(td2, kk - 1)[kk - 1])
             bd2, bix = self._action_candidates(x, xx, kk, t.tree_end, bound)
-            d2 = np.concatenate((td2, bd2))
-            ix = np.concatenate((tix, bix))
+            if known is None:
+                d2 = np.concatenate((td2, bd2))
+                ix = np.concatenate((tix, bix))
+            else:
+                d2 = np.concatenate((known[0], td2, bd2))
+                ix = np.concatenate((known[1], tix, bix))
             order = np.lexsort((ix, d2))[:kk]
             d2k = d2[order]
-            if t.bounded(d2k, float(lasts[0])):
+            if t.bounded(d2k, last):
                 return d2k, ix[order]
             extra = max(2 * extra, 8)
 
@@ -688,13 +726,15 @@ class Memory:
     def _hood(self, p: int, kk: int) -> IntArray:
         """``K_p`` (``kk`` nearest stored actions of ``a_p``), computed on demand.
 
-        Without a kd-tree, each point's last answer is cached with the memory size ``s`` it was
-        exact for; the next query for ``p`` only scans the actions added since: the ``kk``
-        nearest of ``[0, n)`` are among the cached ones and those of ``[s, n)`` within the
-        cached ``kk``-th distance. Answers are identical to a full search."""
+        Each point's last answer is cached with the memory size ``s`` it was exact for; the next
+        query for ``p`` only searches the actions added since (``_nearest_action_sq`` with
+        ``known``): the scanned rows ``[s, n)``, or in the kd-tree tier only the trees holding
+        rows of ``[s, n)`` and the buffer. Answers are identical to a full search. In a run about
+        two thirds of the asked points were asked before (half of them under 2 048 movements
+        earlier: then no tree is asked), so this saves most tree queries and scans."""
         x = self._a[p]
         n = self._n
-        if self._aindex is not None or kk < 1:
+        if kk < 1:
             return self._nearest_action_sq(x, kk)[1]
         if self._hood_k == 0 and kk == n:  # not yet: n = kk means kk may still grow
             return self._nearest_action_sq(x, kk)[1]
@@ -709,12 +749,7 @@ class Memory:
         if s < 0:
             d2k, ixk = self._nearest_action_sq(x, kk)
         elif s < n:
-            d2c, ixc = self._hood_d2[p], self._hood_idx[p]
-            bd2, bix = self._action_candidates(x, float(x @ x), kk, s, float(d2c[-1]))
-            d2 = np.concatenate((d2c, bd2))
-            ix = np.concatenate((ixc, bix))
-            order = np.lexsort((ix, d2))[:kk]
-            d2k, ixk = d2[order], ix[order]
+            d2k, ixk = self._nearest_action_sq(x, kk, s, (self._hood_d2[p], self._hood_idx[p]))
         else:
             return self._hood_idx[p].copy()
         self._hood_d2[p] = d2k

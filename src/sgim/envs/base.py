@@ -91,13 +91,13 @@ def check_actions(actions: ArrayLike, motor_space: Box) -> FloatArray:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != motor_space.dim:
         raise ValueError(f"actions must have shape (B, {motor_space.dim}), got {np.shape(actions)}")
-    finite = np.all(np.isfinite(a), axis=1)
-    if not np.all(finite):
+    finite = np.isfinite(a).all(axis=1)
+    if not finite.all():
         row = int(np.argmin(finite))
         raise ValueError(f"action row {row} is not finite: {a[row].tolist()}")
     tol = 1e-9
-    inside = np.all((a >= motor_space.low - tol) & (a <= motor_space.high + tol), axis=1)
-    if not np.all(inside):
+    inside = ((a >= motor_space.low - tol) & (a <= motor_space.high + tol)).all(axis=1)
+    if not inside.all():
         row = int(np.argmin(inside))
         raise ValueError(
             f"action row {row} is outside the motor space "

@@ -150,7 +150,7 @@ def attempt_competences(
     """``γ(y_g)`` of each movement (algorithms §1); NaN for movements without a goal."""
     gamma = np.full(len(goals), np.nan)
     has_goal = ~np.isnan(goals[:, 0])
-    if np.any(has_goal):
+    if has_goal.any():
         gamma[has_goal] = competence(goals[has_goal], outcomes[has_goal], rest, eps_sim=eps_sim)
     return gamma
 
@@ -164,9 +164,9 @@ def remember(memory: Memory, actions: FloatArray, outcomes: Outcomes) -> None:
     interest model.
     """
     ok = outcomes.ok
-    if np.all(ok):
+    if ok.all():
         memory.add(actions, outcomes.outcomes)
-    elif np.any(ok):
+    elif ok.any():
         memory.add(actions[ok], outcomes.outcomes[ok])
 
 
