@@ -50,10 +50,13 @@ def similarity(goals: ArrayLike, outcomes: ArrayLike, rest: ArrayLike) -> FloatA
     d_f = np.sqrt(np.sum((g - f) ** 2, axis=-1))
     d_org = np.sqrt(np.sum((g - r) ** 2, axis=-1))
     at_rest = d_org == 0.0
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(
-            at_rest, np.where(d_f == 0.0, 0.0, 1.0), d_f / np.where(at_rest, 1.0, d_org)
-        )
+    if not at_rest.any():  # the usual case: no guard (the same division)
+        ratio = d_f / d_org
+    else:
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.where(
+                at_rest, np.where(d_f == 0.0, 0.0, 1.0), d_f / np.where(at_rest, 1.0, d_org)
+            )
     # "+ 0.0" turns -0.0 into 0.0; asarray keeps a 0-d array for one goal
     sim: FloatArray = np.asarray(0.0 - np.minimum(1.0, ratio), dtype=float)
     return sim

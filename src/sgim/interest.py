@@ -410,7 +410,7 @@ class InterestModel:
             raise ValueError(f"competence must be a finite number, got {competence!r}") from None
         if not math.isfinite(c):
             raise ValueError(f"competence must be a finite number, got {competence!r}")
-        g = np.clip(g, self._space.low, self._space.high)
+        g = np.minimum(np.maximum(g, self._space.low), self._space.high)  # np.clip, cheaper
         gid = self._n
         if gid == self._gammas.shape[0]:
             self._goals = np.concatenate([self._goals, np.empty_like(self._goals)])

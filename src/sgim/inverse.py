@@ -260,8 +260,8 @@ class InverseModel:
 
     def _local_linear(self, memory: Memory, g: FloatArray) -> FloatArray:
         """One goal of the local-linear model (module docstring), before clipping."""
-        i0 = memory._nearest_outcome_sq(g, 1)[1][:1]
-        kidx = memory._neighbourhoods(i0, self.k_local)[0][0]
+        i0 = int(memory._nearest_outcome_sq(g, 1)[1][0])
+        kidx = memory._neighbours(i0, self.k_local)
         a = memory.actions[kidx]
         y = memory.outcomes[kidx]
         a0 = a[0]  # K_p lists p itself first (distance 0, ties by index: p is first or a copy)

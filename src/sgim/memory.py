@@ -771,6 +771,14 @@ class Memory:
             raise ValueError(f"points must be indices in [0, {self._n}), got {p.tolist()}")
         return self._neighbourhoods(p, k)
 
+    def _neighbours(self, p: int, k: int) -> IntArray:
+        """``K_p``'s indices for one valid stored point ``p`` (no variance: the local-linear
+        model's one look-up per movement)."""
+        kk = min(k, self._n)
+        if k == self._k:
+            return self._kidx[p, :kk]
+        return self._hood(p, kk)
+
     def _neighbourhoods(self, p: NDArray[np.integer[Any]], k: int) -> tuple[IntArray, FloatArray]:
         """:meth:`action_neighbourhoods` for valid indices ``p``."""
         kk = min(k, self._n)

@@ -103,7 +103,7 @@ def check_actions(actions: ArrayLike, motor_space: Box) -> FloatArray:
             f"action row {row} is outside the motor space "
             f"[{motor_space.low.min()}, {motor_space.high.max()}]: {a[row].tolist()}"
         )
-    return np.clip(a, motor_space.low, motor_space.high)
+    return np.minimum(np.maximum(a, motor_space.low), motor_space.high)  # np.clip, cheaper
 
 
 def execute_analytic(

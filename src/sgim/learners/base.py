@@ -148,8 +148,10 @@ def attempt_competences(
     goals: FloatArray, outcomes: FloatArray, rest: FloatArray, eps_sim: float
 ) -> FloatArray:
     """``γ(y_g)`` of each movement (algorithms §1); NaN for movements without a goal."""
-    gamma = np.full(len(goals), np.nan)
     has_goal = ~np.isnan(goals[:, 0])
+    if has_goal.all():  # e.g. SAGG-RIAC's one goal-directed movement
+        return competence(goals, outcomes, rest, eps_sim=eps_sim)
+    gamma = np.full(len(goals), np.nan)
     if has_goal.any():
         gamma[has_goal] = competence(goals[has_goal], outcomes[has_goal], rest, eps_sim=eps_sim)
     return gamma
