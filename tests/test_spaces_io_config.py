@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import json
 import time
+import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -66,6 +67,23 @@ def test_savez_is_byte_reproducible_and_refuses_objects(tmp_path: Path) -> None:
         atomic_savez(tmp_path / "3.npz", {"o": np.array([{}], dtype=object)})
     assert not (tmp_path / "3.npz").exists()
     assert [p.name for p in tmp_path.iterdir() if p.name.endswith(".tmp")] == []
+
+
+@pytest.mark.parametrize(
+    ("compress", "method"), [(True, zipfile.ZIP_DEFLATED), (False, zipfile.ZIP_STORED)]
+)
+def test_state_files_deflated_or_stored_load_alike(
+    tmp_path: Path, compress: bool, method: int
+) -> None:
+    """Checkpoints are written stored (``compress=False``), results deflated: both load back."""
+    state = {"a": np.arange(1000.0), "b": {"c": np.zeros((30, 2)), "n": 4}}
+    save_state(tmp_path / "s.npz", state, compress=compress)
+    with zipfile.ZipFile(tmp_path / "s.npz") as zf:
+        assert {info.compress_type for info in zf.infolist()} == {method}
+    back = load_state(tmp_path / "s.npz")
+    np.testing.assert_array_equal(back["a"], state["a"])
+    np.testing.assert_array_equal(back["b"]["c"], state["b"]["c"])
+    assert back["b"]["n"] == 4
 
 
 def test_atomic_json_writes_whole_file(tmp_path: Path) -> None:

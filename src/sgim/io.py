@@ -56,32 +56,37 @@ def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> None:
     atomic_write_text(path, json.dumps(obj, indent=2, sort_keys=True, default=_json_default) + "\n")
 
 
-def atomic_savez(path: str | os.PathLike[str], arrays: dict[str, np.ndarray]) -> None:
-    """Write arrays as a compressed ``.npz``, atomically and byte-reproducibly.
+def atomic_savez(
+    path: str | os.PathLike[str], arrays: dict[str, np.ndarray], *, compress: bool = True
+) -> None:
+    """Write arrays as an ``.npz`` (deflated unless ``compress=False``), atomically and
+    byte-reproducibly.
 
     ``np.savez`` stamps each zip entry with the current time, so equal arrays would give unequal
     files; here every entry has a fixed timestamp and arrays are written in key order. Object
     arrays are refused (they would need pickle).
     """
+    method = zipfile.ZIP_DEFLATED if compress else zipfile.ZIP_STORED
     buf = io.BytesIO()
-    with zipfile.ZipFile(buf, "w", compression=zipfile.ZIP_DEFLATED) as zf:
+    with zipfile.ZipFile(buf, "w", compression=method) as zf:
         for key in sorted(arrays):
             value = np.asarray(arrays[key])
             if value.dtype == object:
                 raise TypeError(f"array {key!r} has dtype object; refusing to pickle it")
             info = zipfile.ZipInfo(f"{key}.npy", date_time=(1980, 1, 1, 0, 0, 0))
-            info.compress_type = zipfile.ZIP_DEFLATED
+            info.compress_type = method
             with zf.open(info, "w", force_zip64=True) as fh:
                 np.lib.format.write_array(fh, value, allow_pickle=False)
     atomic_write_bytes(path, buf.getvalue())
 
 
-def save_state(path: str | os.PathLike[str], state: State) -> None:
-    """Save a nested state (arrays + JSON) as one ``.npz`` file, atomically."""
+def save_state(path: str | os.PathLike[str], state: State, *, compress: bool = True) -> None:
+    """Save a nested state (arrays + JSON) as one ``.npz`` file, atomically (deflated unless
+    ``compress=False``)."""
     arrays: dict[str, np.ndarray] = {}
     tree = _split(state, (), arrays)
     arrays[_JSON_KEY] = np.array(json.dumps(tree, default=_json_default))
-    atomic_savez(path, arrays)
+    atomic_savez(path, arrays, compress=compress)
 
 
 def load_state(path: str | os.PathLike[str]) -> State:

@@ -181,7 +181,9 @@ def _loop(
         atomic_write_text(out_dir / EVALUATION_FILE, evaluation_csv(evaluations))
         if movement < config.movements:
             state = _snapshot(movement, setup, trace, evaluations, timing)
-            save_state(checkpoint, {**state, "inputs": inputs})
+            # not deflated: a checkpoint lives until the next one, and deflating floats (which
+            # hardly shrink) was most of the io time of long runs (4 s per checkpoint at 1M)
+            save_state(checkpoint, {**state, "inputs": inputs}, compress=False)
         timing.io += time.perf_counter() - t0
         if progress is not None:
             progress(movement, config.movements, ev)
