@@ -91,14 +91,14 @@ def check_actions(actions: ArrayLike, motor_space: Box) -> FloatArray:
         a = a[None, :]
     if a.ndim != 2 or a.shape[1] != motor_space.dim:
         raise ValueError(f"actions must have shape (B, {motor_space.dim}), got {np.shape(actions)}")
-    finite = np.isfinite(a).all(axis=1)
-    if not finite.all():
-        row = int(np.argmin(finite))
-        raise ValueError(f"action row {row} is not finite: {a[row].tolist()}")
     tol = 1e-9
-    inside = ((a >= motor_space.low - tol) & (a <= motor_space.high + tol)).all(axis=1)
-    if not inside.all():
-        row = int(np.argmin(inside))
+    within = (a >= motor_space.low - tol) & (a <= motor_space.high + tol)  # False for NaN
+    if not within.all():  # find the first bad row: a non-finite one first, as the message says
+        finite = np.isfinite(a).all(axis=1)
+        if not finite.all():
+            row = int(np.argmin(finite))
+            raise ValueError(f"action row {row} is not finite: {a[row].tolist()}")
+        row = int(np.argmin(within.all(axis=1)))
         raise ValueError(
             f"action row {row} is outside the motor space "
             f"[{motor_space.low.min()}, {motor_space.high.max()}]: {a[row].tolist()}"
