@@ -8,6 +8,8 @@ level with each inverse model (``docs/inverse_model.md``). Every run is a real `
 
     python benchmarks/sample_efficiency.py                 # 5 seeds x 5000, ~15 min on 2 cores
     python benchmarks/sample_efficiency.py --seeds 2 --envs arm7-classic
+    python benchmarks/sample_efficiency.py --variants "sagg-riac local + gp" \
+        --out benchmarks/results/sample_efficiency_gp.json
 
 It prints the table and writes ``benchmarks/results/sample_efficiency.json``.
 """
@@ -45,6 +47,7 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "sagg-riac paper low level": ("sagg-riac", PAPER_LOW_LEVEL),
     "sagg-riac local + nearest": ("sagg-riac", {"inverse": {"kind": "nearest"}}),
     "sagg-riac local + reliability": ("sagg-riac", {"inverse": {"kind": "reliability"}}),
+    "sagg-riac local + gp": ("sagg-riac", {"inverse": {"kind": "gp"}}),
 }
 ENVS = ("arm50-classic", "arm7-classic", "rare")
 
@@ -108,7 +111,13 @@ def main() -> None:
         args.out,
         {
             "command": "python benchmarks/sample_efficiency.py "
-            f"--seeds {args.seeds} --movements {args.movements} --envs {' '.join(args.envs)}",
+            f"--seeds {args.seeds} --movements {args.movements} --envs {' '.join(args.envs)}"
+            + (
+                ""
+                if args.variants == list(VARIANTS)
+                else " --variants " + " ".join(f'"{v}"' for v in args.variants)
+            )
+            + f" --out {args.out}",
             "wall_s": wall,
             "results": results,
         },

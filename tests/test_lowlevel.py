@@ -60,6 +60,61 @@ def test_local_linear_step_is_limited_to_the_neighbourhood() -> None:
     assert np.linalg.norm(W @ a + C - goal) < np.linalg.norm(mem.outcomes[i0] - goal)
 
 
+def test_gp_one_step_is_the_posterior_mean_gauss_newton_step() -> None:
+    """The ``gp`` model on six points, by hand: length scale, kernel, posterior mean and
+    Jacobian at ``a_0``, one damped step."""
+    acts = np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1], [0.1, 0.1], [-0.1, 0.05], [0.05, -0.1]])
+    outs = np.array(
+        [[0.0, 0.0], [0.12, 0.01], [-0.01, 0.09], [0.1, 0.1], [-0.1, 0.04], [0.06, -0.1]]
+    )
+    mem = Memory(2, 2, neighbourhood_k=None)
+    mem.add(acts, outs)
+    goal = np.array([0.03, 0.02])
+    model = InverseModel(
+        kind="gp", k_gp=6, length_scale=1.2, noise=0.05, iterations=1, damping=1e-3, step_limit=10.0
+    )
+    got = model.infer(mem, goal, Box.cube(2))
+    a0 = acts[0]  # outcome (0, 0) is the nearest to the goal
+    d = np.linalg.norm(acts - a0, axis=1)
+    order = np.argsort(d, kind="stable")
+    ell2 = (1.2 * np.median(d[order][1:])) ** 2
+    yc = outs - outs.mean(axis=0)
+    s2 = np.mean(yc**2)
+    sq = ((acts[:, None] - acts[None]) ** 2).sum(-1)
+    alpha = np.linalg.solve(s2 * np.exp(-sq / (2 * ell2)) + 0.05**2 * np.eye(6), yc)
+    w = s2 * np.exp(-((a0 - acts) ** 2).sum(-1) / (2 * ell2))
+    y_hat = outs.mean(axis=0) + w @ alpha
+    jac = -(alpha.T * w) @ (a0 - acts) / ell2
+    jjt = jac @ jac.T
+    want = a0 + jac.T @ np.linalg.solve(jjt + 1e-3 * np.trace(jjt) * np.eye(2), goal - y_hat)
+    np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-12)
+    assert np.linalg.norm(got - a0) > 0.01  # it moved
+
+
+def test_gp_averages_outcome_noise_that_the_linear_fit_keeps() -> None:
+    """A smooth map observed with noise (sd 0.03): the posterior mean's action lands nearer the
+    goals than the local-linear one (noise-free errors, 60 goals inside the data)."""
+    rng = np.random.default_rng(3)
+    acts = rng.uniform(-0.5, 0.5, (1500, 3))
+
+    def f(a: np.ndarray) -> np.ndarray:
+        return np.stack([np.sin(a[:, 0] + a[:, 1]), np.cos(a[:, 1]) * a[:, 2] + a[:, 0] ** 2], 1)
+
+    mem = Memory(3, 2, neighbourhood_k=None)
+    mem.add(acts, f(acts) + rng.normal(0.0, 0.03, (1500, 2)))
+    goals = f(rng.uniform(-0.35, 0.35, (60, 3)))
+    box = Box.cube(3, 0.5)
+    err = {
+        kind: float(
+            np.linalg.norm(
+                f(InverseModel(kind=kind, noise=0.03).infer(mem, goals, box)) - goals, axis=1
+            ).mean()
+        )
+        for kind in ("local-linear", "gp")
+    }
+    assert err["gp"] < 0.8 * err["local-linear"], err
+
+
 def test_reliability_ignores_copies_of_one_action_when_distinct() -> None:
     mem = Memory(2, 2, neighbourhood_k=None)
     copy = np.array([[0.0, 0.0]])

@@ -8,7 +8,9 @@ Three kinds (``InverseModel.kind``; ``docs/inverse_model.md`` has the measured c
   Regime"; algorithms §2), by default over *distinct* actions (``distinct=True``: copies of one
   action are one point, so replays do not pass for a neighbourhood); ``distinct=False`` is the paper
   read literally;
-- ``"nearest"``: the action of the outcome nearest to the goal.
+- ``"nearest"``: the action of the outcome nearest to the goal;
+- ``"gp"``: a Gaussian-process regression of the forward map on a larger action neighbourhood,
+  which averages outcome noise where a linear fit cannot (below).
 
 **Local-linear.** ``i`` = the stored point whose outcome is nearest to ``y_g``, ``a_0 = a_i``;
 ``K`` = the ``k_local`` stored actions nearest to ``a_0`` (``a_0`` included) with their outcomes.
@@ -21,6 +23,19 @@ the "winner's curse"), and the step is damped least squares,
 most ``step_limit`` times the neighbourhood's radius ``max_k D(a_k, a_0)`` (the fit is only
 trusted where there are data). ``a_g = clip_A(a_0 + da)``. This is the standard local Jacobian of
 redundant-arm control; it moves toward the goal instead of replaying a stored action.
+
+**Gaussian process (``"gp"``).** ``a_0`` as above; ``K`` = the ``k_gp`` stored actions nearest
+to ``a_0``; length scale ``l = length_scale * median_{k != 0} D(a_k, a_0)``; signal variance
+``s^2`` = the outcomes' variance over ``K``, averaged over outcome dimensions. With
+``kern(x, x') = s^2 exp(-D(x, x')^2 / (2 l^2))`` and the assumed outcome-noise sd ``noise``,
+``alpha = (kern(K, K) + noise^2 I)^-1 (Y - y_m)`` gives the posterior mean
+``y_hat(x) = y_m + kern(x, K) alpha`` and its Jacobian
+``J(x) = -sum_k alpha_k kern(x, a_k) (x - a_k)^T / l^2``. Starting at ``a_0``, ``iterations``
+damped Gauss-Newton steps ``x <- x + J^T (J J^T + mu I)^-1 (y_g - y_hat(x))`` (``mu`` as above),
+each kept within ``step_limit`` radii of ``a_0``, move on the fitted nonlinear map.
+``a_g = clip_A(x)``. The noise term is what the linear fit lacks: on ``arm7-classic`` the
+outcome noise (sd 0.02) is twice the distance to the nearest true outcome, and the posterior
+mean pools the neighbourhood instead of interpolating it (``docs/inverse_model.md``).
 
 **Reliability-weighted.** For a goal ``y_g`` and the memory ``D``:
 
@@ -126,19 +141,23 @@ class InverseResult:
     sigma: FloatArray
 
 
-InverseKind = Literal["local-linear", "reliability", "nearest"]
+InverseKind = Literal["local-linear", "reliability", "nearest", "gp"]
 #: the inverse-model kinds, in the order of the docs
-INVERSE_KINDS: tuple[InverseKind, ...] = ("local-linear", "reliability", "nearest")
+INVERSE_KINDS: tuple[InverseKind, ...] = ("local-linear", "reliability", "nearest", "gp")
 
 
 @dataclass(frozen=True, kw_only=True)
 class InverseModel:
     """An inverse model (module docstring). Hyperparameters (keyword-only):
 
-    * ``kind`` (``"local-linear"``): ``"local-linear"``, ``"reliability"`` or ``"nearest"``;
+    * ``kind`` (``"local-linear"``): ``"local-linear"``, ``"reliability"``, ``"nearest"`` or
+      ``"gp"``;
     * local-linear: ``k_local`` (10) action neighbours fitted; ``ridge`` (1e-3) and ``damping``
       (1e-3) the relative regularisations of the fit and of the step; ``step_limit`` (1.0) the
       longest step in neighbourhood radii;
+    * gp (with ``damping`` and ``step_limit``): ``k_gp`` (160) action neighbours;
+      ``length_scale`` (1.5) the kernel width in median neighbour distances; ``noise`` (0.02)
+      the assumed outcome-noise sd in outcome units; ``iterations`` (3) Gauss-Newton steps;
     * reliability (algorithms §2): ``l_max`` (10) outcome neighbours of the goal considered;
       ``k_max`` (5) action neighbours forming each candidate's neighbourhood ``K_l``;
       ``alpha`` (0.5, paper) the weight of the neighbourhood's outcome variance; ``sigma``
@@ -162,15 +181,19 @@ class InverseModel:
     sigma_scale: float = 1.0
     sigma_cap: float | None = 2.0
     distinct: bool = True
+    k_gp: int = 160
+    length_scale: float = 1.5
+    noise: float = 0.02
+    iterations: int = 3
 
     def __post_init__(self) -> None:
         if self.kind not in INVERSE_KINDS:
             raise ValueError(f"kind must be one of {', '.join(INVERSE_KINDS)}, got {self.kind!r}")
-        for name in ("l_max", "k_max", "k_local"):
+        for name in ("l_max", "k_max", "k_local", "k_gp", "iterations"):
             v = getattr(self, name)
             if isinstance(v, bool) or not isinstance(v, int | np.integer) or v < 1:
                 raise ValueError(f"{name} must be a positive integer, got {v!r}")
-        for name in ("ridge", "damping", "step_limit"):
+        for name in ("ridge", "damping", "step_limit", "length_scale", "noise"):
             v = getattr(self, name)
             if not _finite_real(v) or v <= 0:
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
@@ -248,6 +271,7 @@ class InverseModel:
             "local-linear": self._local_linear,
             "nearest": self._nearest,
             "reliability": self._reliability_distinct,
+            "gp": self._gaussian_process,
         }[self.kind]
         out = np.empty((goals.shape[0], memory.n_a))
         for q in range(goals.shape[0]):
@@ -288,6 +312,47 @@ class InverseModel:
         if norm > limit:
             step = step * (limit / norm)
         return a0 + step
+
+    def _gaussian_process(self, memory: Memory, g: FloatArray) -> FloatArray:
+        """One goal of the Gaussian-process model (module docstring), before clipping."""
+        i0 = int(memory._nearest_outcome_sq(g, 1)[1][0])
+        kidx = memory._neighbours(i0, self.k_gp)
+        a = memory.actions[kidx]
+        y = memory.outcomes[kidx]
+        a0 = memory.actions[i0]
+        d2 = action_sq_distances(a, a0)
+        ell2 = (
+            (self.length_scale * float(np.sqrt(np.median(d2[1:])))) ** 2 if len(kidx) > 2 else 0.0
+        )
+        if not ell2 > 0.0:  # too few distinct neighbours to fit a map
+            return a0.copy()
+        y_m = np.add.reduce(y, axis=0) / len(kidx)
+        yc = y - y_m
+        s2 = float(np.add.reduce(yc * yc, axis=None)) / (len(kidx) * memory.n_y)
+        if not s2 > 0.0:  # the outcomes do not vary over the neighbourhood
+            return a0.copy()
+        # (k, k) squared distances by the Gram identity (one BLAS product, not a (k, k, n_a)
+        # array: 10 MB per movement at k = 160 in 50-D); rounding only blurs the kernel slightly
+        norms = np.add.reduce(a * a, axis=1)
+        sq = np.maximum(norms[:, None] + norms[None, :] - 2.0 * (a @ a.T), 0.0)
+        cov = s2 * np.exp(sq / (-2.0 * ell2)) + self.noise**2 * _identity(len(kidx))
+        alpha = np.linalg.solve(cov, yc)  # (k, n_y)
+        limit = self.step_limit * float(np.sqrt(d2.max()))
+        x = a0.copy()
+        for _ in range(self.iterations):
+            diff = x - a  # (k, n_a)
+            w = s2 * np.exp(action_sq_distances(diff, 0.0) / (-2.0 * ell2))
+            y_hat = y_m + w @ alpha
+            jac = (alpha.T * w) @ diff / (-ell2)  # (n_y, n_a)
+            jjt = jac @ jac.T
+            mu = self.damping * float(np.trace(jjt))
+            if not mu > 0.0:  # a flat fit: no direction to move in
+                break
+            x = x + jac.T @ np.linalg.solve(jjt + mu * _identity(memory.n_y), g - y_hat)
+            off = float(np.sqrt(action_sq_distances(x, a0)))
+            if off > limit:
+                x = a0 + (x - a0) * (limit / off)
+        return x
 
     def _reliability_distinct(self, memory: Memory, g: FloatArray) -> FloatArray:
         """The reliability-weighted model over neighbourhoods of distinct actions."""

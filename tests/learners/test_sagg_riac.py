@@ -46,11 +46,14 @@ def test_one_goal_in_the_task_space_per_ask() -> None:
     assert len(learner.memory) == 30
 
 
-@pytest.mark.parametrize("name", [SAGG_RIAC, GOAL_RANDOM])
-def test_state_round_trip_resumes_exactly(name: str) -> None:
-    a = _learner(seed=5, name=name)
+@pytest.mark.parametrize(
+    ("name", "params"),
+    [(SAGG_RIAC, {}), (GOAL_RANDOM, {}), (SAGG_RIAC, {"inverse": {"kind": "gp"}})],
+)
+def test_state_round_trip_resumes_exactly(name: str, params: dict[str, object]) -> None:
+    a = _learner(seed=5, name=name, **params)
     _drive(a, 40)
-    b = _learner(seed=123, name=name)
+    b = _learner(seed=123, name=name, **params)
     b.load_state(a.state())
     for _ in range(20):
         pa, pb = a.ask(), b.ask()
