@@ -133,7 +133,8 @@ def main() -> None:
         args.out,
         {
             "command": "python benchmarks/error_sources.py "
-            f"--seeds {args.seeds} --movements {args.movements} --envs {' '.join(args.envs)}",
+            f"--seeds {args.seeds} --movements {args.movements} --envs {' '.join(args.envs)}"
+            f" --out {args.out}",
             "wall_s": wall,
             "results": results,
         },

@@ -11,7 +11,7 @@ level with each inverse model (``docs/inverse_model.md``). Every run is a real `
     python benchmarks/sample_efficiency.py --variants "sagg-riac local + gp" \
         --out benchmarks/results/sample_efficiency_gp.json
 
-It prints the table and writes ``benchmarks/results/sample_efficiency.json``.
+It prints the table and writes ``benchmarks/results/sample_efficiency.json`` (``--out``).
 """
 
 from __future__ import annotations

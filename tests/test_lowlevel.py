@@ -61,27 +61,39 @@ def test_local_linear_step_is_limited_to_the_neighbourhood() -> None:
 
 
 def test_gp_one_step_is_the_posterior_mean_gauss_newton_step() -> None:
-    """The ``gp`` model on six points, by hand: length scale, kernel, posterior mean and
+    """The ``gp`` model on seven points, by hand: length scale (six other neighbours: the root
+    of the median squared distance, not the median distance), kernel, posterior mean and
     Jacobian at ``a_0``, one damped step."""
-    acts = np.array([[0.0, 0.0], [0.1, 0.0], [0.0, 0.1], [0.1, 0.1], [-0.1, 0.05], [0.05, -0.1]])
+    acts = np.array(
+        [[0.0, 0.0], [0.1, 0.0], [0.0, 0.1], [0.1, 0.1], [-0.1, 0.05], [0.05, -0.15], [0.2, 0.15]]
+    )
     outs = np.array(
-        [[0.0, 0.0], [0.12, 0.01], [-0.01, 0.09], [0.1, 0.1], [-0.1, 0.04], [0.06, -0.1]]
+        [
+            [0.0, 0.0],
+            [0.12, 0.01],
+            [-0.01, 0.09],
+            [0.1, 0.1],
+            [-0.1, 0.04],
+            [0.06, -0.1],
+            [0.2, 0.17],
+        ]
     )
     mem = Memory(2, 2, neighbourhood_k=None)
     mem.add(acts, outs)
     goal = np.array([0.03, 0.02])
     model = InverseModel(
-        kind="gp", k_gp=6, length_scale=1.2, noise=0.05, iterations=1, damping=1e-3, step_limit=10.0
+        kind="gp", k_gp=7, length_scale=1.2, noise=0.05, iterations=1, damping=1e-3, step_limit=10.0
     )
     got = model.infer(mem, goal, Box.cube(2))
     a0 = acts[0]  # outcome (0, 0) is the nearest to the goal
     d = np.linalg.norm(acts - a0, axis=1)
     order = np.argsort(d, kind="stable")
-    ell2 = (1.2 * np.median(d[order][1:])) ** 2
+    ell2 = 1.2**2 * np.median(d[order][1:] ** 2)
+    assert not np.isclose(ell2, (1.2 * np.median(d[order][1:])) ** 2)  # the case tells them apart
     yc = outs - outs.mean(axis=0)
     s2 = np.mean(yc**2)
     sq = ((acts[:, None] - acts[None]) ** 2).sum(-1)
-    alpha = np.linalg.solve(s2 * np.exp(-sq / (2 * ell2)) + 0.05**2 * np.eye(6), yc)
+    alpha = np.linalg.solve(s2 * np.exp(-sq / (2 * ell2)) + 0.05**2 * np.eye(7), yc)
     w = s2 * np.exp(-((a0 - acts) ** 2).sum(-1) / (2 * ell2))
     y_hat = outs.mean(axis=0) + w @ alpha
     jac = -(alpha.T * w) @ (a0 - acts) / ell2
@@ -89,6 +101,17 @@ def test_gp_one_step_is_the_posterior_mean_gauss_newton_step() -> None:
     want = a0 + jac.T @ np.linalg.solve(jjt + 1e-3 * np.trace(jjt) * np.eye(2), goal - y_hat)
     np.testing.assert_allclose(got, want, rtol=1e-10, atol=1e-12)
     assert np.linalg.norm(got - a0) > 0.01  # it moved
+
+
+def test_gp_survives_repeated_actions_with_a_tiny_assumed_noise() -> None:
+    """Each action stored three times, outcomes spread over 1e4, noise 1e-6: the kernel matrix
+    is singular without the relative floor on the noise variance."""
+    rng = np.random.default_rng(0)
+    acts = np.repeat(rng.uniform(-1, 1, (60, 7)), 3, axis=0)
+    mem = Memory(7, 2, neighbourhood_k=None)
+    mem.add(acts, rng.normal(size=(180, 2)) * 1e4)
+    out = InverseModel(kind="gp", noise=1e-6).infer(mem, rng.normal(size=(5, 2)) * 1e4, Box.cube(7))
+    assert out.shape == (5, 7) and np.isfinite(out).all() and (np.abs(out) <= 1.0).all()
 
 
 def test_gp_averages_outcome_noise_that_the_linear_fit_keeps() -> None:

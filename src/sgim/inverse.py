@@ -25,10 +25,11 @@ trusted where there are data). ``a_g = clip_A(a_0 + da)``. This is the standard 
 redundant-arm control; it moves toward the goal instead of replaying a stored action.
 
 **Gaussian process (``"gp"``).** ``a_0`` as above; ``K`` = the ``k_gp`` stored actions nearest
-to ``a_0``; length scale ``l = length_scale * median_{k != 0} D(a_k, a_0)``; signal variance
-``s^2`` = the outcomes' variance over ``K``, averaged over outcome dimensions. With
+to ``a_0``; length scale ``l = length_scale * sqrt(median_{k != 0} D(a_k, a_0)^2)`` (the median
+distance when the neighbours other than ``a_0`` are odd in number, as by default); signal
+variance ``s^2`` = the outcomes' variance over ``K``, averaged over outcome dimensions. With
 ``kern(x, x') = s^2 exp(-D(x, x')^2 / (2 l^2))`` and the assumed outcome-noise sd ``noise``,
-``alpha = (kern(K, K) + noise^2 I)^-1 (Y - y_m)`` gives the posterior mean
+``alpha = (kern(K, K) + max(noise^2, 1e-10 s^2) I)^-1 (Y - y_m)`` gives the posterior mean
 ``y_hat(x) = y_m + kern(x, K) alpha`` and its Jacobian
 ``J(x) = -sum_k alpha_k kern(x, a_k) (x - a_k)^T / l^2``. Starting at ``a_0``, ``iterations``
 damped Gauss-Newton steps ``x <- x + J^T (J J^T + mu I)^-1 (y_g - y_hat(x))`` (``mu`` as above),
@@ -335,7 +336,10 @@ class InverseModel:
         # array: 10 MB per movement at k = 160 in 50-D); rounding only blurs the kernel slightly
         norms = np.add.reduce(a * a, axis=1)
         sq = np.maximum(norms[:, None] + norms[None, :] - 2.0 * (a @ a.T), 0.0)
-        cov = s2 * np.exp(sq / (-2.0 * ell2)) + self.noise**2 * _identity(len(kidx))
+        # the floor keeps the matrix invertible when the neighbourhood repeats an action and the
+        # assumed noise is tiny against the outcomes' spread (condition number <= k / 1e-10)
+        nugget = max(self.noise**2, _GP_JITTER * s2)
+        cov = s2 * np.exp(sq / (-2.0 * ell2)) + nugget * _identity(len(kidx))
         alpha = np.linalg.solve(cov, yc)  # (k, n_y)
         limit = self.step_limit * float(np.sqrt(d2.max()))
         x = a0.copy()
@@ -451,6 +455,10 @@ def _distinct_neighbours(memory: Memory, p: int, k: int) -> IntArray:
         if len(keep) >= k or want >= n:
             return keep
         want = min(2 * want, n)
+
+
+#: the smallest noise variance of the ``gp`` model, relative to its signal variance
+_GP_JITTER = 1e-10
 
 
 @cache
