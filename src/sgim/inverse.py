@@ -301,18 +301,25 @@ class InverseModel:
         if not lam > 0.0:  # all neighbours are one action: nothing to fit
             return a0.copy()
         jac = dy.T @ np.linalg.solve(gram + lam * _identity(len(kidx)), da)  # (n_y, n_a)
-        jjt = jac @ jac.T
-        mu = self.damping * float(np.trace(jjt))
-        if not mu > 0.0:  # the outcomes do not vary over the neighbourhood
+        step = self._damped_step(jac, g - (y_m + jac @ (a0 - a_m)))
+        if step is None:  # the outcomes do not vary over the neighbourhood
             return a0.copy()
-        y_hat = y_m + jac @ (a0 - a_m)
-        step = jac.T @ np.linalg.solve(jjt + mu * _identity(memory.n_y), g - y_hat)
         radius = float(np.sqrt(action_sq_distances(a, a0).max()))
         norm = float(np.sqrt(step @ step))
         limit = self.step_limit * radius
         if norm > limit:
             step = step * (limit / norm)
         return a0 + step
+
+    def _damped_step(self, jac: FloatArray, residual: FloatArray) -> FloatArray | None:
+        """``J^T (J J^T + mu I)^-1 residual`` with ``mu = damping * trace(J J^T)``; ``None`` when
+        ``J`` is zero (no direction to move in)."""
+        jjt = jac @ jac.T
+        mu = self.damping * float(np.trace(jjt))
+        if not mu > 0.0:
+            return None
+        step: FloatArray = jac.T @ np.linalg.solve(jjt + mu * _identity(jac.shape[0]), residual)
+        return step
 
     def _gaussian_process(self, memory: Memory, g: FloatArray) -> FloatArray:
         """One goal of the Gaussian-process model (module docstring), before clipping."""
@@ -348,11 +355,10 @@ class InverseModel:
             w = s2 * np.exp(action_sq_distances(diff, 0.0) / (-2.0 * ell2))
             y_hat = y_m + w @ alpha
             jac = (alpha.T * w) @ diff / (-ell2)  # (n_y, n_a)
-            jjt = jac @ jac.T
-            mu = self.damping * float(np.trace(jjt))
-            if not mu > 0.0:  # a flat fit: no direction to move in
+            step = self._damped_step(jac, g - y_hat)
+            if step is None:  # a flat fit: no direction to move in
                 break
-            x = x + jac.T @ np.linalg.solve(jjt + mu * _identity(memory.n_y), g - y_hat)
+            x = x + step
             off = float(np.sqrt(action_sq_distances(x, a0)))
             if off > limit:
                 x = a0 + (x - a0) * (limit / off)

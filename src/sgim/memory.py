@@ -665,16 +665,14 @@ class Memory:
         if kk == 0:
             return np.empty(0), np.empty(0, dtype=np.int64)
         xx = float(x @ x)
-        bound = np.inf if known is None else float(known[0][-1])
+        kd2, kix = known if known is not None else (np.empty(0), np.empty(0, dtype=np.int64))
+        bound = np.inf if known is None else float(kd2[-1])
         t = self._aindex
         if t is None or t.tree_end <= since or not xx <= _MAX_NORM2:
             d2, ix = self._action_candidates(x, xx, kk, since, bound)
-            if known is not None:
-                d2 = np.concatenate((known[0], d2))
-                ix = np.concatenate((known[1], ix))
-                order = np.lexsort((ix, d2))[:kk]
-            else:
-                order = np.argsort(d2, kind="stable")[:kk]  # ix ascending: ties by index
+            d2 = np.concatenate((kd2, d2))
+            ix = np.concatenate((kix, ix))
+            order = np.lexsort((ix, d2))[:kk]  # ties by index
             return d2[order], ix[order]
         extra = 1
         while True:  # kd-tree tiers [0, tree_end) and scanned buffer (see _Tiers)
@@ -685,12 +683,8 @@ class Memory:
             if known is None and tix.shape[0] >= kk:
                 bound = float(np.partition(td2, kk - 1)[kk - 1])
             bd2, bix = self._action_candidates(x, xx, kk, t.tree_end, bound)
-            if known is None:
-                d2 = np.concatenate((td2, bd2))
-                ix = np.concatenate((tix, bix))
-            else:
-                d2 = np.concatenate((known[0], td2, bd2))
-                ix = np.concatenate((known[1], tix, bix))
+            d2 = np.concatenate((kd2, td2, bd2))
+            ix = np.concatenate((kix, tix, bix))
             order = np.lexsort((ix, d2))[:kk]
             d2k = d2[order]
             if t.bounded(d2k, last):
