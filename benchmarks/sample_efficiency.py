@@ -48,6 +48,10 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "sagg-riac local + nearest": ("sagg-riac", {"inverse": {"kind": "nearest"}}),
     "sagg-riac local + reliability": ("sagg-riac", {"inverse": {"kind": "reliability"}}),
     "sagg-riac local + gp": ("sagg-riac", {"inverse": {"kind": "gp"}}),
+    "sagg-riac local + gp linear mean": (
+        "sagg-riac",
+        {"inverse": {"kind": "gp", "gp_mean": "linear"}},
+    ),
 }
 ENVS = ("arm50-classic", "arm7-classic", "rare")
 

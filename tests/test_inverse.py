@@ -166,6 +166,7 @@ def test_small_memory_uses_what_there_is_and_output_is_clipped() -> None:
         ({"sigma_scale": 0}, "sigma_scale must be a finite number > 0, got 0"),
         ({"sigma_cap": -1.0}, "sigma_cap must be None or a finite number > 0, got -1.0"),
         ({"k_gp": 0}, "k_gp must be a positive integer, got 0"),
+        ({"gp_mean": "quadratic"}, "gp_mean must be 'constant' or 'linear', got 'quadratic'"),
         ({"iterations": 1.5}, "iterations must be a positive integer, got 1.5"),
         ({"noise": 0.0}, "noise must be a finite number > 0, got 0.0"),
         ({"length_scale": float("inf")}, "length_scale must be a finite number > 0, got inf"),

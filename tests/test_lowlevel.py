@@ -103,6 +103,58 @@ def test_gp_one_step_is_the_posterior_mean_gauss_newton_step() -> None:
     assert np.linalg.norm(got - a0) > 0.01  # it moved
 
 
+def test_gp_linear_mean_one_step_by_hand() -> None:
+    """``gp_mean="linear"`` on seven points: a ridge-fitted linear map, the GP on its residuals
+    with the raw outcomes' variance as signal variance, one damped step on their sum."""
+    rng = np.random.default_rng(5)
+    acts = rng.uniform(-0.2, 0.2, (7, 2))
+    outs = np.stack([np.sin(3 * acts[:, 0]) + acts[:, 1], acts[:, 0] * acts[:, 1] * 4], 1)
+    mem = Memory(2, 2, neighbourhood_k=None)
+    mem.add(acts, outs)
+    goal = np.array([0.05, -0.02])
+    model = InverseModel(
+        kind="gp", gp_mean="linear", k_gp=7, length_scale=1.3, noise=0.02, iterations=1,
+        ridge=1e-3, damping=1e-3, step_limit=10.0,
+    )  # fmt: skip
+    got = model.infer(mem, goal, Box.cube(2))
+    i0 = int(np.argmin(np.linalg.norm(outs - goal, axis=1)))
+    a0 = acts[i0]
+    ell2 = 1.3**2 * np.median(np.delete(((acts - a0) ** 2).sum(1), i0))
+    y_m, a_m = outs.mean(axis=0), acts.mean(axis=0)
+    yc, da = outs - y_m, acts - a_m
+    gram = da @ da.T
+    j_lin = yc.T @ np.linalg.solve(gram + 1e-3 * np.trace(gram) * np.eye(7), da)
+    s2 = np.mean(yc**2)  # of the outcomes, not of the residuals
+    sq = ((acts[:, None] - acts[None]) ** 2).sum(-1)
+    alpha = np.linalg.solve(s2 * np.exp(-sq / (2 * ell2)) + 0.02**2 * np.eye(7), yc - da @ j_lin.T)
+    w = s2 * np.exp(-((a0 - acts) ** 2).sum(-1) / (2 * ell2))
+    y_hat = y_m + j_lin @ (a0 - a_m) + w @ alpha
+    jac = j_lin - (alpha.T * w) @ (a0 - acts) / ell2
+    jjt = jac @ jac.T
+    want = a0 + jac.T @ np.linalg.solve(jjt + 1e-3 * np.trace(jjt) * np.eye(2), goal - y_hat)
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-12)
+    assert np.linalg.norm(got - a0) > 0.01  # it moved
+
+
+def test_gp_linear_mean_extrapolates_where_the_constant_mean_stalls() -> None:
+    """A linear map sampled in a small ball, a goal far outside it: the constant-mean posterior
+    flattens away from the data, the linear mean carries the map on (step limit lifted)."""
+    mem = _linear_memory(n=60, spread=0.05)
+    goal = np.array([0.5, 0.3])  # the data's outcomes lie within about 0.1 of C
+    box = Box.cube(3)
+    miss = {
+        mean: float(
+            np.linalg.norm(
+                W @ InverseModel(kind="gp", gp_mean=mean, k_gp=60, step_limit=100.0, iterations=5)
+                .infer(mem, goal, box) + C - goal
+            )
+        )
+        for mean in ("constant", "linear")
+    }  # fmt: skip
+    assert miss["linear"] < 0.01, miss  # ridge and damping only
+    assert miss["constant"] > 0.1, miss
+
+
 def test_gp_survives_repeated_actions_with_a_tiny_assumed_noise() -> None:
     """Each action stored three times, outcomes spread over 1e4, noise 1e-6: the kernel matrix
     is singular without the relative floor on the noise variance."""

@@ -37,6 +37,13 @@ each kept within ``step_limit`` radii of ``a_0``, move on the fitted nonlinear m
 ``a_g = clip_A(x)``. The noise term is what the linear fit lacks: on ``arm7-classic`` the
 outcome noise (sd 0.02) is twice the distance to the nearest true outcome, and the posterior
 mean pools the neighbourhood instead of interpolating it (``docs/inverse_model.md``).
+With ``gp_mean="linear"`` the prior mean is a linear map instead of the constant ``y_m``:
+``J_lin`` fitted on ``K`` as in the local-linear model (centred on ``K``'s means ``a_m``, ``y_m``),
+the GP fitted to the residuals ``Y - y_m - (A - a_m) J_lin^T`` with the same ``s^2`` (the raw
+outcomes' variance: the residuals' own variance is mostly noise and would smooth the curvature
+away), and ``y_hat(x) = y_m + J_lin (x - a_m) + kern(x, K) alpha``, ``J(x) = J_lin + ...``. Away
+from the data the posterior reverts to the linear fit, not to a constant, so steps toward far
+goals keep the local-linear model's reach.
 
 **Reliability-weighted.** For a goal ``y_g`` and the memory ``D``:
 
@@ -143,6 +150,7 @@ class InverseResult:
 
 
 InverseKind = Literal["local-linear", "reliability", "nearest", "gp"]
+GpMean = Literal["constant", "linear"]
 #: the inverse-model kinds, in the order of the docs
 INVERSE_KINDS: tuple[InverseKind, ...] = ("local-linear", "reliability", "nearest", "gp")
 
@@ -159,6 +167,8 @@ class InverseModel:
     * gp (with ``damping`` and ``step_limit``): ``k_gp`` (160) action neighbours;
       ``length_scale`` (1.5) the kernel width in median neighbour distances; ``noise`` (0.02)
       the assumed outcome-noise sd in outcome units; ``iterations`` (3) Gauss-Newton steps;
+      ``gp_mean`` (``"constant"``) the prior mean, ``"linear"``: a ridge-fitted linear map
+      (with ``ridge``);
     * reliability (algorithms §2): ``l_max`` (10) outcome neighbours of the goal considered;
       ``k_max`` (5) action neighbours forming each candidate's neighbourhood ``K_l``;
       ``alpha`` (0.5, paper) the weight of the neighbourhood's outcome variance; ``sigma``
@@ -186,6 +196,7 @@ class InverseModel:
     length_scale: float = 1.5
     noise: float = 0.02
     iterations: int = 3
+    gp_mean: GpMean = "constant"
 
     def __post_init__(self) -> None:
         if self.kind not in INVERSE_KINDS:
@@ -198,6 +209,8 @@ class InverseModel:
             v = getattr(self, name)
             if not _finite_real(v) or v <= 0:
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
+        if self.gp_mean not in ("constant", "linear"):
+            raise ValueError(f"gp_mean must be 'constant' or 'linear', got {self.gp_mean!r}")
         if not isinstance(self.distinct, bool):
             raise ValueError(f"distinct must be true or false, got {self.distinct!r}")
         if not _finite_real(self.alpha) or self.alpha < 0:
@@ -336,13 +349,24 @@ class InverseModel:
             return a0.copy()
         y_m = np.add.reduce(y, axis=0) / len(kidx)
         yc = y - y_m
-        s2 = float(np.add.reduce(yc * yc, axis=None)) / (len(kidx) * memory.n_y)
-        if not s2 > 0.0:  # the outcomes do not vary over the neighbourhood
-            return a0.copy()
         # (k, k) squared distances by the Gram identity (one BLAS product, not a (k, k, n_a)
         # array: 10 MB per movement at k = 160 in 50-D); rounding only blurs the kernel slightly
         norms = np.add.reduce(a * a, axis=1)
-        sq = np.maximum(norms[:, None] + norms[None, :] - 2.0 * (a @ a.T), 0.0)
+        gram_a = a @ a.T
+        jac_lin: FloatArray | None = None  # the linear prior mean's map (gp_mean="linear")
+        a_m = a0
+        s2 = float(np.add.reduce(yc * yc, axis=None)) / (len(kidx) * memory.n_y)
+        if self.gp_mean == "linear":
+            a_m = np.add.reduce(a, axis=0) / len(kidx)
+            da = a - a_m
+            gram = da @ da.T
+            lam = self.ridge * float(np.trace(gram))
+            if lam > 0.0:
+                jac_lin = yc.T @ np.linalg.solve(gram + lam * _identity(len(kidx)), da)
+                yc = yc - da @ jac_lin.T
+        if not s2 > 0.0:  # the outcomes do not vary over the neighbourhood
+            return a0.copy()
+        sq = np.maximum(norms[:, None] + norms[None, :] - 2.0 * gram_a, 0.0)
         # the floor keeps the matrix invertible when the neighbourhood repeats an action and the
         # assumed noise is tiny against the outcomes' spread (condition number <= k / 1e-10)
         nugget = max(self.noise**2, _GP_JITTER * s2)
@@ -355,6 +379,9 @@ class InverseModel:
             w = s2 * np.exp(action_sq_distances(diff, 0.0) / (-2.0 * ell2))
             y_hat = y_m + w @ alpha
             jac = (alpha.T * w) @ diff / (-ell2)  # (n_y, n_a)
+            if jac_lin is not None:
+                y_hat = y_hat + jac_lin @ (x - a_m)
+                jac = jac + jac_lin
             step = self._damped_step(jac, g - y_hat)
             if step is None:  # a flat fit: no direction to move in
                 break
