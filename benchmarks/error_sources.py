@@ -28,20 +28,16 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import argparse
-import tempfile
 import time
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rich.console import Console
 from rich.table import Table
 
+from _shared import default_run, finish
 from sgim.envs import make_env
-from sgim.envs.base import Status
-from sgim.experiment import TRACE_FILE, RunConfig, run
 from sgim.inverse import InverseModel
-from sgim.io import atomic_write_json
 from sgim.memory import Memory
 from sgim.sets import default_benchmark
 
@@ -65,12 +61,7 @@ def sources(env_name: str, seed: int, movements: int) -> dict[str, float]:
     noise = float(getattr(env, "noise", 0.0))
     if forward is None:
         raise SystemExit(f"--envs: {env_name} has no noise-free forward map")
-    config = RunConfig(env=env_name, movements=movements, eval_every=movements, seed=seed)
-    with tempfile.TemporaryDirectory() as tmp:
-        record = run(config, Path(tmp) / "run")
-        with np.load(Path(tmp) / "run" / TRACE_FILE) as trace:
-            ok = trace["status"] == Status.OK  # the learner's memory holds its OK movements
-            actions, outcomes = trace["actions"][ok], trace["outcomes"][ok]
+    record, actions, outcomes = default_run(env_name, seed, movements)
     goals = default_benchmark(env).goals
     model, space = InverseModel(), env.motor_space
     noisy = model.new_memory(space.dim, goals.shape[1])
@@ -127,19 +118,7 @@ def main() -> None:
                 "per_seed": rows,
             }
         )
-    wall = time.perf_counter() - t0
-    Console().print(table)
-    atomic_write_json(
-        args.out,
-        {
-            "command": "python benchmarks/error_sources.py "
-            f"--seeds {args.seeds} --movements {args.movements} --envs {' '.join(args.envs)}"
-            f" --out {args.out}",
-            "wall_s": wall,
-            "results": results,
-        },
-    )
-    print(f"wrote {args.out} ({wall:.0f} s)")
+    finish(table, "error_sources.py", args, t0, results)
 
 
 if __name__ == "__main__":

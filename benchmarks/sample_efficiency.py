@@ -52,6 +52,10 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
         "sagg-riac",
         {"inverse": {"kind": "gp", "gp_mean": "linear"}},
     ),
+    "sagg-riac local + gp likelihood": (
+        "sagg-riac",
+        {"inverse": {"kind": "gp", "gp_hyper": "likelihood"}},
+    ),
 }
 ENVS = ("arm50-classic", "arm7-classic", "rare")
 

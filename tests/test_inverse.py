@@ -118,12 +118,15 @@ def test_batched_equals_single_bit_for_bit() -> None:
         np.testing.assert_array_equal(batch, model.explain(mem, goals, arm.motor_space).actions)
 
 
-@pytest.mark.parametrize("kind", ["local-linear", "gp", "nearest", "reliability"])
+@pytest.mark.parametrize("kind", ["local-linear", "gp", "gp-likelihood", "nearest", "reliability"])
 def test_models_computed_goal_by_goal_give_the_same_bits_in_a_batch(kind: str) -> None:
     arm = PlanarArm(joints=7)
     mem = filled(arm, 3000, seed=4, neighbourhood_k=None)
     goals = np.random.default_rng(5).uniform(-1, 1, (40, 2))
-    model = InverseModel(kind=kind)  # type: ignore[arg-type]
+    if kind == "gp-likelihood":
+        model = InverseModel(kind="gp", gp_hyper="likelihood")
+    else:
+        model = InverseModel(kind=kind)  # type: ignore[arg-type]
     batch = model.infer(mem, goals, arm.motor_space)
     single = np.array([model.infer(mem, g, arm.motor_space) for g in goals])
     np.testing.assert_array_equal(batch, single)
@@ -167,6 +170,9 @@ def test_small_memory_uses_what_there_is_and_output_is_clipped() -> None:
         ({"sigma_cap": -1.0}, "sigma_cap must be None or a finite number > 0, got -1.0"),
         ({"k_gp": 0}, "k_gp must be a positive integer, got 0"),
         ({"gp_mean": "quadratic"}, "gp_mean must be 'constant' or 'linear', got 'quadratic'"),
+        ({"gp_hyper": "cv"}, "gp_hyper must be 'fixed' or 'likelihood', got 'cv'"),
+        ({"length_scales": ()}, "length_scales must be a non-empty list of numbers > 0, got"),
+        ({"noise_factors": (1.0, -2.0)}, "noise_factors must be a non-empty list of numbers > 0"),
         ({"iterations": 1.5}, "iterations must be a positive integer, got 1.5"),
         ({"noise": 0.0}, "noise must be a finite number > 0, got 0.0"),
         ({"length_scale": float("inf")}, "length_scale must be a finite number > 0, got inf"),

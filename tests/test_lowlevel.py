@@ -155,6 +155,51 @@ def test_gp_linear_mean_extrapolates_where_the_constant_mean_stalls() -> None:
     assert miss["constant"] > 0.1, miss
 
 
+def test_gp_likelihood_picks_the_grid_point_of_the_largest_marginal_likelihood() -> None:
+    """Outcomes drawn from a GP prior (length 1.0 median distances, noise sd 0.04): the chosen
+    grid point is the argmax of scipy's multivariate-normal log density (summed over the two
+    outcome dimensions), and it is the generating one."""
+    from scipy.stats import multivariate_normal
+
+    rng = np.random.default_rng(11)
+    acts = rng.uniform(-1, 1, (160, 4))
+    sq = ((acts[:, None] - acts[None]) ** 2).sum(-1)
+    a0 = acts[0]
+    median_sq = float(np.median(np.sort(((acts - a0) ** 2).sum(1))[1:]))
+    true = 0.3 * np.exp(-sq / (2 * 1.0 * median_sq)) + 0.04**2 * np.eye(160)
+    y = rng.multivariate_normal(np.zeros(160), true, size=2).T  # (160, 2)
+    yc = y - y.mean(axis=0)
+    s2 = float(np.mean(yc**2))
+    model = InverseModel(kind="gp", gp_hyper="likelihood", noise=0.02)
+    fit = model._most_likely(sq, yc, s2, median_sq)
+    assert fit is not None
+    ell2, sd, alpha = fit
+    scores = {
+        (ls, f): sum(
+            multivariate_normal(
+                np.zeros(160),
+                s2 * np.exp(-sq / (2 * ls * ls * median_sq)) + (f * 0.02) ** 2 * np.eye(160),
+            ).logpdf(yc[:, d])
+            for d in range(2)
+        )
+        for ls in model.length_scales
+        for f in model.noise_factors
+    }
+    ls, f = max(scores, key=scores.__getitem__)
+    assert (ls, f) == (1.0, 2.0)
+    assert ell2 == pytest.approx(ls * ls * median_sq) and sd == pytest.approx(0.04)
+    cov = s2 * np.exp(-sq / (2 * ls * ls * median_sq)) + (f * 0.02) ** 2 * np.eye(160)
+    np.testing.assert_allclose(alpha, np.linalg.solve(cov, yc), rtol=1e-8, atol=1e-10)
+    # the same choice through the public report, on a memory holding these points
+    mem = Memory(4, 2, neighbourhood_k=None)
+    mem.add(acts, y)
+    assert model.gp_hyperparameters(mem, y[0]) == pytest.approx((1.0, 0.04))
+    fixed = InverseModel(kind="gp", length_scale=1.5, noise=0.02)
+    assert fixed.gp_hyperparameters(mem, y[0]) == pytest.approx((1.5, 0.02))
+    with pytest.raises(ValueError, match=r"goal must have shape \(2,\), got \(1, 2\)"):
+        model.gp_hyperparameters(mem, y[:1])
+
+
 def test_gp_survives_repeated_actions_with_a_tiny_assumed_noise() -> None:
     """Each action stored three times, outcomes spread over 1e4, noise 1e-6: the kernel matrix
     is singular without the relative floor on the noise variance."""

@@ -72,12 +72,14 @@ comparison that chose this rule.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cache
 from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike
+from scipy.linalg import solve_triangular
 
 from sgim.memory import (
     FloatArray,
@@ -151,6 +153,28 @@ class InverseResult:
 
 InverseKind = Literal["local-linear", "reliability", "nearest", "gp"]
 GpMean = Literal["constant", "linear"]
+GpHyper = Literal["fixed", "likelihood"]
+
+
+@dataclass(frozen=True)
+class _GpFit:
+    """A ``gp`` posterior on one action neighbourhood: its actions ``(k, n_a)``, the outcomes'
+    mean ``y_m`` and variance ``s2``, ``alpha = C^-1 (Y - prior mean)``, the squared length
+    scale ``ell2`` and the neighbours' median squared distance, the noise sd used, the step
+    limit (action units) and, for ``gp_mean="linear"``, the linear map and its centre."""
+
+    actions: FloatArray
+    y_m: FloatArray
+    alpha: FloatArray
+    s2: float
+    ell2: float
+    median_sq: float
+    noise: float
+    limit: float
+    jac_lin: FloatArray | None
+    a_m: FloatArray
+
+
 #: the inverse-model kinds, in the order of the docs
 INVERSE_KINDS: tuple[InverseKind, ...] = ("local-linear", "reliability", "nearest", "gp")
 
@@ -168,7 +192,10 @@ class InverseModel:
       ``length_scale`` (1.5) the kernel width in median neighbour distances; ``noise`` (0.02)
       the assumed outcome-noise sd in outcome units; ``iterations`` (3) Gauss-Newton steps;
       ``gp_mean`` (``"constant"``) the prior mean, ``"linear"``: a ridge-fitted linear map
-      (with ``ridge``);
+      (with ``ridge``); ``gp_hyper`` (``"fixed"``): ``"likelihood"`` picks the length scale
+      among ``length_scales`` (0.5, 1, 1.5, 2.5, 4; median neighbour distances) and the noise
+      sd among ``noise_factors`` (0.5, 1, 2) x ``noise`` per neighbourhood, by the largest
+      marginal likelihood;
     * reliability (algorithms §2): ``l_max`` (10) outcome neighbours of the goal considered;
       ``k_max`` (5) action neighbours forming each candidate's neighbourhood ``K_l``;
       ``alpha`` (0.5, paper) the weight of the neighbourhood's outcome variance; ``sigma``
@@ -197,6 +224,9 @@ class InverseModel:
     noise: float = 0.02
     iterations: int = 3
     gp_mean: GpMean = "constant"
+    gp_hyper: GpHyper = "fixed"
+    length_scales: tuple[float, ...] = (0.5, 1.0, 1.5, 2.5, 4.0)
+    noise_factors: tuple[float, ...] = (0.5, 1.0, 2.0)
 
     def __post_init__(self) -> None:
         if self.kind not in INVERSE_KINDS:
@@ -211,6 +241,17 @@ class InverseModel:
                 raise ValueError(f"{name} must be a finite number > 0, got {v!r}")
         if self.gp_mean not in ("constant", "linear"):
             raise ValueError(f"gp_mean must be 'constant' or 'linear', got {self.gp_mean!r}")
+        if self.gp_hyper not in ("fixed", "likelihood"):
+            raise ValueError(f"gp_hyper must be 'fixed' or 'likelihood', got {self.gp_hyper!r}")
+        for name in ("length_scales", "noise_factors"):
+            grid = getattr(self, name)
+            if (
+                not isinstance(grid, tuple | list)
+                or not grid
+                or not all(_finite_real(v) and v > 0 for v in grid)
+            ):
+                raise ValueError(f"{name} must be a non-empty list of numbers > 0, got {grid!r}")
+            object.__setattr__(self, name, tuple(float(v) for v in grid))
         if not isinstance(self.distinct, bool):
             raise ValueError(f"distinct must be true or false, got {self.distinct!r}")
         if not _finite_real(self.alpha) or self.alpha < 0:
@@ -337,16 +378,54 @@ class InverseModel:
     def _gaussian_process(self, memory: Memory, g: FloatArray) -> FloatArray:
         """One goal of the Gaussian-process model (module docstring), before clipping."""
         i0 = int(memory._nearest_outcome_sq(g, 1)[1][0])
+        a0 = memory.actions[i0]
+        fit = self._gp_fit(memory, i0)
+        if fit is None:
+            return a0.copy()
+        a, ell2, alpha = fit.actions, fit.ell2, fit.alpha
+        x = a0.copy()
+        for _ in range(self.iterations):
+            diff = x - a  # (k, n_a)
+            w = fit.s2 * np.exp(action_sq_distances(diff, 0.0) / (-2.0 * ell2))
+            y_hat = fit.y_m + w @ alpha
+            jac = (alpha.T * w) @ diff / (-ell2)  # (n_y, n_a)
+            if fit.jac_lin is not None:
+                y_hat = y_hat + fit.jac_lin @ (x - fit.a_m)
+                jac = jac + fit.jac_lin
+            step = self._damped_step(jac, g - y_hat)
+            if step is None:  # a flat fit: no direction to move in
+                break
+            x = x + step
+            off = float(np.sqrt(action_sq_distances(x, a0)))
+            if off > fit.limit:
+                x = a0 + (x - a0) * (fit.limit / off)
+        return x
+
+    def gp_hyperparameters(self, memory: Memory, goal: ArrayLike) -> tuple[float, float]:
+        """``(length scale in median neighbour distances, noise sd)`` of the ``gp`` model's fit
+        for ``goal`` ``(n_y,)``: ``(length_scale, noise)``, or with ``gp_hyper="likelihood"``
+        the grid point it chose; ``(nan, nan)`` where the neighbourhood is degenerate."""
+        g = np.asarray(goal, dtype=float)
+        if g.shape != (memory.n_y,):
+            raise ValueError(f"goal must have shape ({memory.n_y},), got {g.shape}")
+        g = _checked_goals(memory, g, Box.cube(memory.n_a))[0]
+        fit = self._gp_fit(memory, int(memory._nearest_outcome_sq(g, 1)[1][0]))
+        if fit is None:
+            return math.nan, math.nan
+        return float(np.sqrt(fit.ell2 / fit.median_sq)), fit.noise
+
+    def _gp_fit(self, memory: Memory, i0: int) -> _GpFit | None:
+        """The posterior of the ``gp`` model on the action neighbourhood of stored point ``i0``
+        (module docstring); ``None`` where there is nothing to fit."""
         kidx = memory._neighbours(i0, self.k_gp)
         a = memory.actions[kidx]
         y = memory.outcomes[kidx]
         a0 = memory.actions[i0]
         d2 = action_sq_distances(a, a0)
-        ell2 = (
-            (self.length_scale * float(np.sqrt(np.median(d2[1:])))) ** 2 if len(kidx) > 2 else 0.0
-        )
+        median_sq = float(np.median(d2[1:])) if len(kidx) > 2 else 0.0
+        ell2 = (self.length_scale * float(np.sqrt(median_sq))) ** 2
         if not ell2 > 0.0:  # too few distinct neighbours to fit a map
-            return a0.copy()
+            return None
         y_m = np.add.reduce(y, axis=0) / len(kidx)
         yc = y - y_m
         # (k, k) squared distances by the Gram identity (one BLAS product, not a (k, k, n_a)
@@ -365,31 +444,54 @@ class InverseModel:
                 jac_lin = yc.T @ np.linalg.solve(gram + lam * _identity(len(kidx)), da)
                 yc = yc - da @ jac_lin.T
         if not s2 > 0.0:  # the outcomes do not vary over the neighbourhood
-            return a0.copy()
+            return None
         sq = np.maximum(norms[:, None] + norms[None, :] - 2.0 * gram_a, 0.0)
-        # the floor keeps the matrix invertible when the neighbourhood repeats an action and the
-        # assumed noise is tiny against the outcomes' spread (condition number <= k / 1e-10)
-        nugget = max(self.noise**2, _GP_JITTER * s2)
-        cov = s2 * np.exp(sq / (-2.0 * ell2)) + nugget * _identity(len(kidx))
-        alpha = np.linalg.solve(cov, yc)  # (k, n_y)
+        noise = self.noise
+        if self.gp_hyper == "likelihood":
+            chosen = self._most_likely(sq, yc, s2, median_sq)
+            if chosen is None:  # no grid point gave a positive definite matrix
+                return None
+            ell2, noise, alpha = chosen
+        else:
+            # the floor keeps the matrix invertible when the neighbourhood repeats an action and
+            # the assumed noise is tiny against the outcomes' spread (condition number <= k/1e-10)
+            nugget = max(self.noise**2, _GP_JITTER * s2)
+            cov = s2 * np.exp(sq / (-2.0 * ell2)) + nugget * _identity(len(kidx))
+            alpha = np.linalg.solve(cov, yc)  # (k, n_y)
         limit = self.step_limit * float(np.sqrt(d2.max()))
-        x = a0.copy()
-        for _ in range(self.iterations):
-            diff = x - a  # (k, n_a)
-            w = s2 * np.exp(action_sq_distances(diff, 0.0) / (-2.0 * ell2))
-            y_hat = y_m + w @ alpha
-            jac = (alpha.T * w) @ diff / (-ell2)  # (n_y, n_a)
-            if jac_lin is not None:
-                y_hat = y_hat + jac_lin @ (x - a_m)
-                jac = jac + jac_lin
-            step = self._damped_step(jac, g - y_hat)
-            if step is None:  # a flat fit: no direction to move in
-                break
-            x = x + step
-            off = float(np.sqrt(action_sq_distances(x, a0)))
-            if off > limit:
-                x = a0 + (x - a0) * (limit / off)
-        return x
+        return _GpFit(a, y_m, alpha, s2, ell2, median_sq, noise, limit, jac_lin, a_m)
+
+    def _most_likely(
+        self, sq: FloatArray, yc: FloatArray, s2: float, median_sq: float
+    ) -> tuple[float, float, FloatArray] | None:
+        """``(l^2, sd, alpha)`` of the grid point ``(length_scales x noise_factors)`` with the
+        largest log marginal likelihood ``-1/2 sum_d yc_d^T C^-1 yc_d - n_y/2 log|C|`` (outputs
+        share the kernel; the first on ties), ``C = s^2 exp(-sq / (2 l^2)) + max(sd^2, 1e-10 s^2)
+        I``, ``l^2 = length_scale^2 * median_sq``, ``sd = noise_factor * noise``; ``None`` if
+        no ``C`` is positive definite."""
+        best: tuple[float, float, float, FloatArray, FloatArray] | None = None
+        eye = _identity(sq.shape[0])
+        for scale in self.length_scales:
+            ell2 = scale * scale * median_sq
+            kern = s2 * np.exp(sq / (-2.0 * ell2))
+            for factor in self.noise_factors:
+                sd = factor * self.noise
+                try:
+                    chol = np.asarray(
+                        np.linalg.cholesky(kern + max(sd * sd, _GP_JITTER * s2) * eye), dtype=float
+                    )
+                except np.linalg.LinAlgError:  # rounding made it indefinite: skip this point
+                    continue
+                z: FloatArray = solve_triangular(chol, yc, lower=True, check_finite=False)
+                log_ml = -0.5 * float(np.add.reduce(z * z, axis=None)) - yc.shape[1] * float(
+                    np.add.reduce(np.log(np.diagonal(chol)))
+                )
+                if best is None or log_ml > best[0]:
+                    best = (log_ml, ell2, sd, chol, z)
+        if best is None:
+            return None
+        _, ell2, sd, chol, z = best
+        return ell2, sd, solve_triangular(chol, z, lower=True, trans="T", check_finite=False)
 
     def _reliability_distinct(self, memory: Memory, g: FloatArray) -> FloatArray:
         """The reliability-weighted model over neighbourhoods of distinct actions."""
