@@ -171,7 +171,7 @@ def test_small_memory_uses_what_there_is_and_output_is_clipped() -> None:
         ({"k_gp": 0}, "k_gp must be a positive integer, got 0"),
         ({"gp_mean": "quadratic"}, "gp_mean must be 'constant' or 'linear', got 'quadratic'"),
         ({"gp_hyper": "cv"}, "gp_hyper must be 'fixed' or 'likelihood', got 'cv'"),
-        ({"length_scales": ()}, "length_scales must be a non-empty list of numbers > 0, got"),
+        ({"length_scales": ()}, r"length_scales must be a non-empty list of numbers > 0, got \[\]"),
         ({"noise_factors": (1.0, -2.0)}, "noise_factors must be a non-empty list of numbers > 0"),
         ({"iterations": 1.5}, "iterations must be a positive integer, got 1.5"),
         ({"noise": 0.0}, "noise must be a finite number > 0, got 0.0"),

@@ -173,7 +173,7 @@ def test_gp_likelihood_picks_the_grid_point_of_the_largest_marginal_likelihood()
     model = InverseModel(kind="gp", gp_hyper="likelihood", noise=0.02)
     fit = model._most_likely(sq, yc, s2, median_sq)
     assert fit is not None
-    ell2, sd, alpha = fit
+    scale, sd, alpha = fit
     scores = {
         (ls, f): sum(
             multivariate_normal(
@@ -187,7 +187,7 @@ def test_gp_likelihood_picks_the_grid_point_of_the_largest_marginal_likelihood()
     }
     ls, f = max(scores, key=scores.__getitem__)
     assert (ls, f) == (1.0, 2.0)
-    assert ell2 == pytest.approx(ls * ls * median_sq) and sd == pytest.approx(0.04)
+    assert scale == ls and sd == pytest.approx(0.04)
     cov = s2 * np.exp(-sq / (2 * ls * ls * median_sq)) + (f * 0.02) ** 2 * np.eye(160)
     np.testing.assert_allclose(alpha, np.linalg.solve(cov, yc), rtol=1e-8, atol=1e-10)
     # the same choice through the public report, on a memory holding these points
@@ -195,7 +195,9 @@ def test_gp_likelihood_picks_the_grid_point_of_the_largest_marginal_likelihood()
     mem.add(acts, y)
     assert model.gp_hyperparameters(mem, y[0]) == pytest.approx((1.0, 0.04))
     fixed = InverseModel(kind="gp", length_scale=1.5, noise=0.02)
-    assert fixed.gp_hyperparameters(mem, y[0]) == pytest.approx((1.5, 0.02))
+    assert fixed.gp_hyperparameters(mem, y[0]) == (1.5, 0.02)
+    with pytest.raises(ValueError, match="only for kind='gp', got 'local-linear'"):
+        InverseModel().gp_hyperparameters(mem, y[0])
     with pytest.raises(ValueError, match=r"goal must have shape \(2,\), got \(1, 2\)"):
         model.gp_hyperparameters(mem, y[:1])
 

@@ -165,3 +165,33 @@ def test_parse_assignments_dotted_and_json_values() -> None:
     assert got == {"learner_params": {"interest": {"g_max": 50}}, "env": "arm50", "x": [1, 2]}
     with pytest.raises(ConfigError, match="key=value"):
         parse_assignments(["novalue"])
+
+
+def test_git_source_changed_sees_edits_and_new_files(tmp_path: Path) -> None:
+    """Provenance: a result records whether the code differed from the recorded commit."""
+    import shutil
+    import subprocess
+
+    from sgim.provenance import git_source_changed
+
+    if shutil.which("git") is None:
+        pytest.skip("git is not installed")
+    outside = tmp_path / "plain"
+    outside.mkdir()
+    assert git_source_changed(outside) is None  # not a checkout
+    repo = tmp_path / "repo"
+    (repo / "pkg").mkdir(parents=True)
+    (repo / "pkg" / "a.py").write_text("x = 1\n")
+    git = ["git", "-c", "user.name=t", "-c", "user.email=t@t", "-C", str(repo)]
+    subprocess.run([*git, "init", "-q"], check=True)
+    subprocess.run([*git, "add", "."], check=True)
+    subprocess.run([*git, "commit", "-qm", "one"], check=True)
+    assert git_source_changed(repo / "pkg") is False
+    (repo / "pkg" / "a.py").write_text("x = 2\n")
+    assert git_source_changed(repo / "pkg") is True
+    subprocess.run([*git, "checkout", "-q", "--", "."], check=True)
+    (repo / "pkg" / "b.py").write_text("y = 1\n")  # an untracked file counts too
+    assert git_source_changed(repo / "pkg") is True
+    (repo / "other.txt").write_text("elsewhere\n")  # outside the folder: ignored
+    (repo / "pkg" / "b.py").unlink()
+    assert git_source_changed(repo / "pkg") is False

@@ -1,6 +1,6 @@
 """Inverse models ``y_g -> a_g``: the action the learner believes reaches goal ``y_g``.
 
-Three kinds (``InverseModel.kind``; ``docs/inverse_model.md`` has the measured comparison):
+Four kinds (``InverseModel.kind``; ``docs/inverse_model.md`` has the measured comparison):
 
 - ``"local-linear"`` (default): a local forward Jacobian fitted on an action neighbourhood and
   inverted by damped least squares (below);
@@ -44,6 +44,11 @@ outcomes' variance: the residuals' own variance is mostly noise and would smooth
 away), and ``y_hat(x) = y_m + J_lin (x - a_m) + kern(x, K) alpha``, ``J(x) = J_lin + ...``. Away
 from the data the posterior reverts to the linear fit, not to a constant, so steps toward far
 goals keep the local-linear model's reach.
+With ``gp_hyper="likelihood"`` the length scale (in median neighbour distances, from
+``length_scales``) and the noise sd (``noise_factors`` x ``noise``) are not fixed: each
+neighbourhood takes the grid point of the largest log marginal likelihood
+``-1/2 sum_d (Y_d - m_d)^T C^-1 (Y_d - m_d) - n_y/2 log|C|`` (``m`` the prior mean; one
+Cholesky factorisation per grid point, the first on ties).
 
 **Reliability-weighted.** For a goal ``y_g`` and the memory ``D``:
 
@@ -160,7 +165,7 @@ GpHyper = Literal["fixed", "likelihood"]
 class _GpFit:
     """A ``gp`` posterior on one action neighbourhood: its actions ``(k, n_a)``, the outcomes'
     mean ``y_m`` and variance ``s2``, ``alpha = C^-1 (Y - prior mean)``, the squared length
-    scale ``ell2`` and the neighbours' median squared distance, the noise sd used, the step
+    scale ``ell2`` (action units) and the length scale in median distances, the noise sd, the step
     limit (action units) and, for ``gp_mean="linear"``, the linear map and its centre."""
 
     actions: FloatArray
@@ -168,7 +173,7 @@ class _GpFit:
     alpha: FloatArray
     s2: float
     ell2: float
-    median_sq: float
+    length_scale: float
     noise: float
     limit: float
     jac_lin: FloatArray | None
@@ -250,7 +255,8 @@ class InverseModel:
                 or not grid
                 or not all(_finite_real(v) and v > 0 for v in grid)
             ):
-                raise ValueError(f"{name} must be a non-empty list of numbers > 0, got {grid!r}")
+                shown = list(grid) if isinstance(grid, tuple | list) else grid
+                raise ValueError(f"{name} must be a non-empty list of numbers > 0, got {shown!r}")
             object.__setattr__(self, name, tuple(float(v) for v in grid))
         if not isinstance(self.distinct, bool):
             raise ValueError(f"distinct must be true or false, got {self.distinct!r}")
@@ -404,7 +410,10 @@ class InverseModel:
     def gp_hyperparameters(self, memory: Memory, goal: ArrayLike) -> tuple[float, float]:
         """``(length scale in median neighbour distances, noise sd)`` of the ``gp`` model's fit
         for ``goal`` ``(n_y,)``: ``(length_scale, noise)``, or with ``gp_hyper="likelihood"``
-        the grid point it chose; ``(nan, nan)`` where the neighbourhood is degenerate."""
+        the grid point it chose (the sd as on the grid, before the ``1e-10 s^2`` variance
+        floor); ``(nan, nan)`` where the neighbourhood is degenerate."""
+        if self.kind != "gp":
+            raise ValueError(f"gp_hyperparameters: only for kind='gp', got {self.kind!r}")
         g = np.asarray(goal, dtype=float)
         if g.shape != (memory.n_y,):
             raise ValueError(f"goal must have shape ({memory.n_y},), got {g.shape}")
@@ -412,7 +421,7 @@ class InverseModel:
         fit = self._gp_fit(memory, int(memory._nearest_outcome_sq(g, 1)[1][0]))
         if fit is None:
             return math.nan, math.nan
-        return float(np.sqrt(fit.ell2 / fit.median_sq)), fit.noise
+        return fit.length_scale, fit.noise
 
     def _gp_fit(self, memory: Memory, i0: int) -> _GpFit | None:
         """The posterior of the ``gp`` model on the action neighbourhood of stored point ``i0``
@@ -446,12 +455,13 @@ class InverseModel:
         if not s2 > 0.0:  # the outcomes do not vary over the neighbourhood
             return None
         sq = np.maximum(norms[:, None] + norms[None, :] - 2.0 * gram_a, 0.0)
-        noise = self.noise
+        scale, noise = self.length_scale, self.noise
         if self.gp_hyper == "likelihood":
             chosen = self._most_likely(sq, yc, s2, median_sq)
             if chosen is None:  # no grid point gave a positive definite matrix
                 return None
-            ell2, noise, alpha = chosen
+            scale, noise, alpha = chosen
+            ell2 = scale * scale * median_sq
         else:
             # the floor keeps the matrix invertible when the neighbourhood repeats an action and
             # the assumed noise is tiny against the outcomes' spread (condition number <= k/1e-10)
@@ -459,17 +469,19 @@ class InverseModel:
             cov = s2 * np.exp(sq / (-2.0 * ell2)) + nugget * _identity(len(kidx))
             alpha = np.linalg.solve(cov, yc)  # (k, n_y)
         limit = self.step_limit * float(np.sqrt(d2.max()))
-        return _GpFit(a, y_m, alpha, s2, ell2, median_sq, noise, limit, jac_lin, a_m)
+        return _GpFit(a, y_m, alpha, s2, ell2, scale, noise, limit, jac_lin, a_m)
 
     def _most_likely(
         self, sq: FloatArray, yc: FloatArray, s2: float, median_sq: float
     ) -> tuple[float, float, FloatArray] | None:
-        """``(l^2, sd, alpha)`` of the grid point ``(length_scales x noise_factors)`` with the
-        largest log marginal likelihood ``-1/2 sum_d yc_d^T C^-1 yc_d - n_y/2 log|C|`` (outputs
-        share the kernel; the first on ties), ``C = s^2 exp(-sq / (2 l^2)) + max(sd^2, 1e-10 s^2)
-        I``, ``l^2 = length_scale^2 * median_sq``, ``sd = noise_factor * noise``; ``None`` if
-        no ``C`` is positive definite."""
-        best: tuple[float, float, float, FloatArray, FloatArray] | None = None
+        """``(length_scale, sd, alpha)`` of the grid point ``(length_scales x noise_factors)``
+        with the largest log marginal likelihood ``-1/2 sum_d yc_d^T C^-1 yc_d - n_y/2 log|C|``
+        (up to a constant; outputs share the kernel; the first on ties),
+        ``C = s^2 exp(-sq / (2 l^2)) + max(sd^2, 1e-10 s^2) I``, ``l^2 = length_scale^2 *
+        median_sq``, ``sd = noise_factor * noise``; ``None`` if no ``C`` is positive definite.
+        ``yc``: the outcomes minus the prior mean (the residuals of the linear mean with
+        ``gp_mean="linear"``)."""
+        best: tuple[float, float, float, FloatArray, FloatArray] | None = None  # log ML first
         eye = _identity(sq.shape[0])
         for scale in self.length_scales:
             ell2 = scale * scale * median_sq
@@ -487,11 +499,11 @@ class InverseModel:
                     np.add.reduce(np.log(np.diagonal(chol)))
                 )
                 if best is None or log_ml > best[0]:
-                    best = (log_ml, ell2, sd, chol, z)
+                    best = (log_ml, scale, sd, chol, z)
         if best is None:
             return None
-        _, ell2, sd, chol, z = best
-        return ell2, sd, solve_triangular(chol, z, lower=True, trans="T", check_finite=False)
+        _, scale, sd, chol, z = best
+        return scale, sd, solve_triangular(chol, z, lower=True, trans="T", check_finite=False)
 
     def _reliability_distinct(self, memory: Memory, g: FloatArray) -> FloatArray:
         """The reliability-weighted model over neighbourhoods of distinct actions."""

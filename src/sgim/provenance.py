@@ -25,12 +25,15 @@ def versions() -> dict[str, str]:
     }
 
 
-def git_revision() -> str | None:
-    """The commit of the checkout sgim runs from, or None outside a git checkout."""
+_PACKAGE = Path(__file__).parent
+
+
+def _git(*args: str, cwd: Path = _PACKAGE) -> str | None:
+    """stdout of ``git ARGS`` run in ``cwd``; None outside a git checkout (or without git)."""
     try:
         out = subprocess.run(
-            ["git", "rev-parse", "HEAD"],
-            cwd=Path(__file__).parent,
+            ["git", *args],
+            cwd=cwd,
             capture_output=True,
             text=True,
             timeout=5,
@@ -38,4 +41,18 @@ def git_revision() -> str | None:
         )
     except (OSError, subprocess.SubprocessError):
         return None
-    return out.stdout.strip() or None
+    return out.stdout
+
+
+def git_revision() -> str | None:
+    """The commit of the checkout sgim runs from, or None outside a git checkout."""
+    out = _git("rev-parse", "HEAD")
+    return (out or "").strip() or None
+
+
+def git_source_changed(folder: Path = _PACKAGE) -> bool | None:
+    """Whether the files under ``folder`` (default: the package's own sources) differ from the
+    checkout's commit: uncommitted edits or new files make a result's recorded revision an
+    incomplete account of the code that produced it. None outside a git checkout."""
+    out = _git("status", "--porcelain", "--", ".", cwd=folder)
+    return None if out is None else bool(out.strip())

@@ -39,6 +39,7 @@ def test_run_directory_contents(tmp_path: Path) -> None:
     ]
     record = json.loads((out / "config.json").read_text())
     assert record["config"]["seed"] == 3 and "numpy" in record["versions"]
+    assert record["git_source_changed"] in (True, False, None)  # None outside a checkout
     with (out / "evaluation.csv").open() as fh:
         rows = list(csv.DictReader(fh))
     assert [int(r["movement"]) for r in rows] == [0, 200, 400, 600]

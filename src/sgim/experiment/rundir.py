@@ -33,7 +33,7 @@ from sgim.experiment.evaluation import EVALUATION_COLUMNS, Evaluation
 from sgim.experiment.run_config import RunConfig
 from sgim.experiment.trace import MOVEMENT_ARRAYS
 from sgim.io import npz_shapes
-from sgim.provenance import git_revision, versions
+from sgim.provenance import git_revision, git_source_changed, versions
 
 CONFIG_FILE = "config.json"
 EVALUATION_FILE = "evaluation.csv"
@@ -81,6 +81,7 @@ def config_record(config: RunConfig, inputs: dict[str, Any]) -> dict[str, Any]:
         "inputs": inputs,
         "versions": versions(),
         "git_revision": git_revision(),
+        "git_source_changed": git_source_changed(),
     }
 
 

@@ -24,7 +24,7 @@ from sgim.envs import make_env
 from sgim.envs.base import Environment
 from sgim.io import atomic_savez, atomic_write_json
 from sgim.learners import LearnerContext, make_learner
-from sgim.provenance import git_revision, versions
+from sgim.provenance import git_revision, git_source_changed, versions
 from sgim.sets.data import (
     BENCHMARK_FILE,
     BENCHMARK_GRID,
@@ -335,6 +335,7 @@ def build_sets(
         "box": benchmark.grid.box.to_json(),
         "versions": versions(),
         "git_revision": git_revision(),
+        "git_source_changed": git_source_changed(),
     }
     return BuiltSets(benchmark, teaching, pool_, provenance)
 
