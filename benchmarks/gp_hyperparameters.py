@@ -7,7 +7,7 @@ noise sd)`` its neighbourhood's marginal likelihood chose (``InverseModel.gp_hyp
 ``docs/inverse_model.md``). The share of goals per grid point says whether one fixed setting
 can suit an environment. Run:
 
-    python benchmarks/gp_hyperparameters.py                 # arm7, arm50, the rod; ~3 min
+    python benchmarks/gp_hyperparameters.py                 # arm7, arm50, the rod; ~1 min
     python benchmarks/gp_hyperparameters.py --envs arm7-classic --seeds 2
 
 It prints the table and writes ``benchmarks/results/gp_hyperparameters.json``.
