@@ -209,6 +209,10 @@ def test_cli_ctrl_c_exits_130_and_the_run_resumes(tmp_path: Path) -> None:
         cwd=tmp_path,
         stderr=subprocess.PIPE,
         text=True,
+        # a shell's background job ignores SIGINT and its children inherit that (then the test
+        # could never interrupt the run): give the child the default disposition, as a
+        # terminal's foreground process has
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
     # generous limits: on a loaded 2-core machine start-up and the first checkpoint can take
     # tens of seconds (10 s when quiet)
