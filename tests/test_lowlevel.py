@@ -202,6 +202,28 @@ def test_gp_likelihood_picks_the_grid_point_of_the_largest_marginal_likelihood()
         model.gp_hyperparameters(mem, y[:1])
 
 
+@pytest.mark.parametrize("size", [1e300, np.inf])
+def test_gp_step_that_overflows_stays_finite_and_within_the_limit(
+    size: float, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """Far from the data a vanishing Jacobian's damped step can overflow (a NaN action ended a
+    rod run with width 0.5): a huge finite step is pulled back to the step limit, a non-finite
+    one is dropped."""
+    mem = _linear_memory(n=40, spread=0.2)
+    model = InverseModel(kind="gp", iterations=2, step_limit=1.0)
+    plain = model.infer(mem, np.array([0.15, -0.1]), Box.cube(3, 10.0))
+    monkeypatch.setattr(InverseModel, "_damped_step", lambda self, jac, r: np.full(3, size))
+    got = model.infer(mem, np.array([0.15, -0.1]), Box.cube(3, 10.0))
+    assert np.isfinite(got).all() and np.isfinite(plain).all()
+    i0 = int(mem.nearest_outcomes(np.array([0.15, -0.1]), 1)[1][0])
+    a0 = mem.actions[i0]
+    radius = float(np.max(np.linalg.norm(mem.actions - a0, axis=1)))  # k_gp >= 40: all points
+    if np.isfinite(size):  # pulled back along (1, 1, 1) to the limit
+        np.testing.assert_allclose(got - a0, np.full(3, radius / np.sqrt(3)), rtol=1e-12)
+    else:  # dropped: the start action
+        np.testing.assert_array_equal(got, a0)
+
+
 def test_gp_survives_repeated_actions_with_a_tiny_assumed_noise() -> None:
     """Each action stored three times, outcomes spread over 1e4, noise 1e-6: the kernel matrix
     is singular without the relative floor on the noise variance."""

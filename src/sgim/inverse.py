@@ -399,12 +399,20 @@ class InverseModel:
                 y_hat = y_hat + fit.jac_lin @ (x - fit.a_m)
                 jac = jac + fit.jac_lin
             step = self._damped_step(jac, g - y_hat)
-            if step is None:  # a flat fit: no direction to move in
+            # a flat fit has no direction; far from the data the kernel weights underflow and
+            # the relatively damped step of a vanishing J overflows (seen on the rod with
+            # width 0.5): keep the last finite point
+            if step is None or not np.isfinite(step).all():
                 break
             x = x + step
-            off = float(np.sqrt(action_sq_distances(x, a0)))
+            with np.errstate(over="ignore"):  # an overflow is handled below
+                off = float(np.sqrt(action_sq_distances(x, a0)))
             if off > fit.limit:
-                x = a0 + (x - a0) * (fit.limit / off)
+                d = x - a0
+                if not np.isfinite(off):  # the squares overflowed: measure a rescaled d
+                    d = d / float(np.abs(d).max())
+                    off = float(np.sqrt(d @ d))
+                x = a0 + d * (fit.limit / off)
         return x
 
     def gp_hyperparameters(self, memory: Memory, goal: ArrayLike) -> tuple[float, float]:
