@@ -356,11 +356,9 @@ class InverseModel:
         y_m = np.add.reduce(y, axis=0) / len(kidx)
         da = a - a_m
         dy = y - y_m
-        gram = da @ da.T  # (k, k): k << n_a, so the fit costs O(k^2 n_a)
-        lam = self.ridge * float(np.trace(gram))
-        if not lam > 0.0:  # all neighbours are one action: nothing to fit
+        jac = self._ridge_map(da, dy)
+        if jac is None:  # all neighbours are one action: nothing to fit
             return a0.copy()
-        jac = dy.T @ np.linalg.solve(gram + lam * _identity(len(kidx)), da)  # (n_y, n_a)
         step = self._damped_step(jac, g - (y_m + jac @ (a0 - a_m)))
         if step is None:  # the outcomes do not vary over the neighbourhood
             return a0.copy()
@@ -370,6 +368,17 @@ class InverseModel:
         if norm > limit:
             step = step * (limit / norm)
         return a0 + step
+
+    def _ridge_map(self, da: FloatArray, dy: FloatArray) -> FloatArray | None:
+        """The centred linear fit ``J = dY^T (dA dA^T + lam I)^-1 dA``, ``lam = ridge *
+        trace(dA dA^T)`` (``(n_y, n_a)``; the ``(k, k)`` form, as ``k << n_a`` costs
+        ``O(k^2 n_a)``); ``None`` when all actions are one (nothing to fit)."""
+        gram = da @ da.T
+        lam = self.ridge * float(np.trace(gram))
+        if not lam > 0.0:
+            return None
+        jac: FloatArray = dy.T @ np.linalg.solve(gram + lam * _identity(len(da)), da)
+        return jac
 
     def _damped_step(self, jac: FloatArray, residual: FloatArray) -> FloatArray | None:
         """``J^T (J J^T + mu I)^-1 residual`` with ``mu = damping * trace(J J^T)``; ``None`` when
@@ -452,16 +461,14 @@ class InverseModel:
         jac_lin: FloatArray | None = None  # the linear prior mean's map (gp_mean="linear")
         a_m = a0
         s2 = float(np.add.reduce(yc * yc, axis=None)) / (len(kidx) * memory.n_y)
+        if not s2 > 0.0:  # the outcomes do not vary over the neighbourhood
+            return None
         if self.gp_mean == "linear":
             a_m = np.add.reduce(a, axis=0) / len(kidx)
             da = a - a_m
-            gram = da @ da.T
-            lam = self.ridge * float(np.trace(gram))
-            if lam > 0.0:
-                jac_lin = yc.T @ np.linalg.solve(gram + lam * _identity(len(kidx)), da)
+            jac_lin = self._ridge_map(da, yc)
+            if jac_lin is not None:
                 yc = yc - da @ jac_lin.T
-        if not s2 > 0.0:  # the outcomes do not vary over the neighbourhood
-            return None
         sq = np.maximum(norms[:, None] + norms[None, :] - 2.0 * gram_a, 0.0)
         scale, noise = self.length_scale, self.noise
         if self.gp_hyper == "likelihood":
