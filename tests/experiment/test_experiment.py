@@ -327,3 +327,32 @@ def test_run_config_checks_names_where_it_is_built(field: str, value: str, messa
     later in a worker."""
     with pytest.raises(ConfigError, match=message):
         RunConfig.from_dict({field: value})
+
+
+@pytest.mark.parametrize("learner", ["random", "sagg-riac", "sgim-d", "demos-only"])
+def test_the_rods_learners_start_from_its_inverse_model(learner: str) -> None:
+    """On the fishing rod every learner's inverse model is the rod's ``gp`` unless the run says
+    otherwise, key by key; on an arm it stays the library's default (local-linear)."""
+    from sgim.experiment.run_config import build
+
+    rod = build(RunConfig(env="fishing", learner=learner, movements=0)).learner
+    inv = rod.params.inverse  # type: ignore[attr-defined]
+    assert (inv.kind, inv.length_scale, inv.noise) == ("gp", 0.5, 0.04)
+    set_kind = RunConfig(
+        env="fishing", learner=learner, learner_params={"inverse": {"kind": "local-linear"}}
+    )
+    inv = build(set_kind).learner.params.inverse  # type: ignore[attr-defined]
+    assert (inv.kind, inv.length_scale, inv.noise) == ("local-linear", 0.5, 0.04)
+    arm = build(RunConfig(env="arm7-classic", learner=learner)).learner
+    inv = arm.params.inverse  # type: ignore[attr-defined]
+    assert (inv.kind, inv.length_scale, inv.noise) == ("local-linear", 1.5, 0.02)
+
+
+def test_the_rods_inverse_model_is_a_bad_value_named() -> None:
+    """A bad ``learner_params.inverse`` on the rod is still named (not hidden by the merge)."""
+    from sgim.experiment.run_config import build
+
+    with pytest.raises(ConfigError, match="inverse"):
+        build(RunConfig(env="fishing", learner_params={"inverse": 3}))
+    with pytest.raises(ConfigError, match="kind"):
+        build(RunConfig(env="fishing", learner_params={"inverse": {"kind": "gpp"}}))

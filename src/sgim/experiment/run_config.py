@@ -142,7 +142,7 @@ def build(config: RunConfig) -> Setup:
         rng=np.random.default_rng(learner_ss),
         teacher=teacher,
     )
-    learner = make_learner(config.learner, context, config.learner_params)
+    learner = make_learner(config.learner, context, learner_params_for(env, config.learner_params))
     return Setup(
         config=config,
         env=env,
@@ -152,6 +152,17 @@ def build(config: RunConfig) -> Setup:
         env_rng=np.random.default_rng(env_ss),
         eval_rng=np.random.default_rng(eval_ss),
     )
+
+
+def learner_params_for(env: Environment, params: dict[str, Any]) -> dict[str, Any]:
+    """``params`` with ``inverse`` started from the environment's ``inverse_defaults`` (an
+    optional attribute of the ``Environment`` protocol, e.g. the fishing rod's ``gp``): keys the
+    user gives under ``learner_params.inverse`` override it, key by key."""
+    defaults = getattr(env, "inverse_defaults", None)
+    inverse = params.get("inverse", {})
+    if not defaults or not isinstance(inverse, Mapping):  # a bad value: the learner names it
+        return params
+    return {**params, "inverse": {**defaults, **inverse}}
 
 
 def _load_benchmark(path: str) -> BenchmarkSet:

@@ -33,8 +33,10 @@ from __future__ import annotations
 import contextlib
 import math
 import threading
+from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from types import MappingProxyType
+from typing import Any, ClassVar
 
 import mujoco
 import numpy as np
@@ -129,6 +131,13 @@ class FishingRod:
     rest: list[float] | None = None
     line: str = "limit"
     name: str = "fishing"
+    #: the inverse model every learner starts from on the rod (``Environment`` protocol): the
+    #: ``gp`` at the kernel width and noise sd that its marginal likelihood picks for 96 % of the
+    #: rod's neighbourhoods (``benchmarks/gp_hyperparameters.py``); it lowers SAGG-RIAC's error in
+    #: both task spaces against the local-linear model (docs/inverse_model.md)
+    inverse_defaults: ClassVar[Mapping[str, Any]] = MappingProxyType(
+        {"kind": "gp", "length_scale": 0.5, "noise": 0.04}
+    )
     #: the last MuJoCo warning message captured while simulating ("" if none)
     last_warning: str = field(default="", init=False, repr=False)
     #: physics steps rolled out so far (all casts, including the few past each landing)
