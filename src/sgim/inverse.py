@@ -2,8 +2,9 @@
 
 Four kinds (``InverseModel.kind``; ``docs/inverse_model.md`` has the measured comparison):
 
-- ``"local-linear"`` (default): a local forward Jacobian fitted on an action neighbourhood and
-  inverted by damped least squares (below);
+- ``"local-linear"`` (default; an environment's ``inverse_defaults`` may name another: the
+  fishing rod's is the ``gp`` with ``length_scale=0.5, noise=0.04``): a local forward Jacobian
+  fitted on an action neighbourhood and inverted by damped least squares (below);
 - ``"reliability"``: the paper's reliability-weighted interpolation (paper §5.2 "Exploitation
   Regime"; algorithms §2), by default over *distinct* actions (``distinct=True``: copies of one
   action are one point, so replays do not pass for a neighbourhood); ``distinct=False`` is the paper

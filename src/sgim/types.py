@@ -11,6 +11,7 @@ from numpy.typing import NDArray
 
 __all__ = [
     "DEMOS_ONLY",
+    "GOAL_LEARNERS",
     "GOAL_RANDOM",
     "RANDOM",
     "SAGG_RIAC",
@@ -53,3 +54,6 @@ SAGG_RIAC: Final = "sagg-riac"
 SGIM_D: Final = "sgim-d"
 DEMOS_ONLY: Final = "demos-only"
 SGIM_ACTS: Final = "sgim-acts"
+#: learners that choose goals and reach them with SAGG-RIAC's low level (they take its parameters,
+#: and an environment's ``inverse_defaults``)
+GOAL_LEARNERS: Final = frozenset({GOAL_RANDOM, SAGG_RIAC, SGIM_D, SGIM_ACTS})

@@ -329,23 +329,41 @@ def test_run_config_checks_names_where_it_is_built(field: str, value: str, messa
         RunConfig.from_dict({field: value})
 
 
-@pytest.mark.parametrize("learner", ["random", "sagg-riac", "sgim-d", "demos-only"])
-def test_the_rods_learners_start_from_its_inverse_model(learner: str) -> None:
-    """On the fishing rod every learner's inverse model is the rod's ``gp`` unless the run says
-    otherwise, key by key; on an arm it stays the library's default (local-linear)."""
+@pytest.mark.parametrize(
+    ("learner", "rod_kind"),
+    [
+        ("goal-random", "gp"),
+        ("sagg-riac", "gp"),
+        ("sgim-d", "gp"),
+        ("random", "local-linear"),
+        ("demos-only", "local-linear"),
+    ],
+)
+def test_the_rods_goal_learners_start_from_its_inverse_model(learner: str, rod_kind: str) -> None:
+    """On the fishing rod a goal learner's inverse model is the rod's ``gp`` (width 0.5, noise
+    0.04) unless the run says otherwise, key by key; random babbling and demonstrations-only keep
+    local-linear, as every learner does on an arm."""
     from sgim.experiment.run_config import build
 
-    rod = build(RunConfig(env="fishing", learner=learner, movements=0)).learner
-    inv = rod.params.inverse  # type: ignore[attr-defined]
-    assert (inv.kind, inv.length_scale, inv.noise) == ("gp", 0.5, 0.04)
+    inv = build(RunConfig(env="fishing", learner=learner)).learner.params.inverse  # type: ignore[attr-defined]
+    scale, noise = (0.5, 0.04) if rod_kind == "gp" else (1.5, 0.02)
+    assert (inv.kind, inv.length_scale, inv.noise) == (rod_kind, scale, noise)
     set_kind = RunConfig(
         env="fishing", learner=learner, learner_params={"inverse": {"kind": "local-linear"}}
     )
     inv = build(set_kind).learner.params.inverse  # type: ignore[attr-defined]
-    assert (inv.kind, inv.length_scale, inv.noise) == ("local-linear", 0.5, 0.04)
-    arm = build(RunConfig(env="arm7-classic", learner=learner)).learner
-    inv = arm.params.inverse  # type: ignore[attr-defined]
+    assert (inv.kind, inv.length_scale, inv.noise) == ("local-linear", scale, noise)
+    inv = build(RunConfig(env="arm7-classic", learner=learner)).learner.params.inverse  # type: ignore[attr-defined]
     assert (inv.kind, inv.length_scale, inv.noise) == ("local-linear", 1.5, 0.02)
+
+
+def test_the_rods_inverse_model_reaches_sgim_acts() -> None:
+    from sgim.experiment.run_config import build
+
+    teachers = {"A": {"cost": 10.0}}
+    cfg = RunConfig(env="fishing", learner="sgim-acts", teacher=teachers)
+    inv = build(cfg).learner.params.inverse  # type: ignore[attr-defined]
+    assert (inv.kind, inv.length_scale, inv.noise) == ("gp", 0.5, 0.04)
 
 
 def test_the_rods_inverse_model_is_a_bad_value_named() -> None:

@@ -56,8 +56,9 @@ class Environment(Protocol):
     """What a learner's actions are executed in.
 
     Optional: a class attribute ``inverse_defaults`` (a mapping of ``InverseModel`` fields), the
-    inverse model that suits this environment's map; a run's learner starts its
-    ``learner_params.inverse`` from it (``sgim.experiment.run_config.learner_params_for``).
+    inverse model that suits this environment's map for learners that choose their own goals; a
+    run's goal learner starts its ``learner_params.inverse`` from it
+    (``sgim.experiment.run_config.learner_params_for``).
     """
 
     name: str

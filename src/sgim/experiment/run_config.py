@@ -22,7 +22,7 @@ from sgim.learners.base import Learner, Teacher
 from sgim.learners.registry import check_learner_name
 from sgim.sets.data import BenchmarkSet, default_benchmark
 from sgim.spaces import Box
-from sgim.types import SAGG_RIAC
+from sgim.types import GOAL_LEARNERS, SAGG_RIAC
 
 #: largest coordinate of a task space or benchmark goal: squared distances between such points
 #: stay far from float overflow (1e308), so nearest-neighbour search and errors stay finite
@@ -142,7 +142,9 @@ def build(config: RunConfig) -> Setup:
         rng=np.random.default_rng(learner_ss),
         teacher=teacher,
     )
-    learner = make_learner(config.learner, context, learner_params_for(env, config.learner_params))
+    learner = make_learner(
+        config.learner, context, learner_params_for(env, config.learner, config.learner_params)
+    )
     return Setup(
         config=config,
         env=env,
@@ -154,13 +156,17 @@ def build(config: RunConfig) -> Setup:
     )
 
 
-def learner_params_for(env: Environment, params: dict[str, Any]) -> dict[str, Any]:
-    """``params`` with ``inverse`` started from the environment's ``inverse_defaults`` (an
-    optional attribute of the ``Environment`` protocol, e.g. the fishing rod's ``gp``): keys the
-    user gives under ``learner_params.inverse`` override it, key by key."""
+def learner_params_for(env: Environment, learner: str, params: dict[str, Any]) -> dict[str, Any]:
+    """``params`` of a goal learner (``GOAL_LEARNERS``) with ``inverse`` started from the
+    environment's ``inverse_defaults`` (an optional attribute of the ``Environment`` protocol,
+    e.g. the fishing rod's ``gp``); keys the run gives under ``learner_params.inverse`` override
+    it, key by key. Random babbling and demonstrations-only keep the library's default: their
+    memories (clustered round the natural outcome, or round the demonstrations) are served
+    better by it (docs/inverse_model.md, "The fishing rod's default")."""
     defaults = getattr(env, "inverse_defaults", None)
     inverse = params.get("inverse", {})
-    if not defaults or not isinstance(inverse, Mapping):  # a bad value: the learner names it
+    # a bad ``inverse`` value is left to the learner, which names it
+    if learner not in GOAL_LEARNERS or not defaults or not isinstance(inverse, Mapping):
         return params
     return {**params, "inverse": {**defaults, **inverse}}
 

@@ -30,12 +30,18 @@ from sgim.learners.sagg_riac import PAPER_INVERSE, PAPER_LOW_LEVEL
 from sgim.sweep.records import RUNS_DIR
 from sgim.teaching.factory import ACTIVE_LEARNERS, TEACHING_LEARNERS
 from sgim.teaching.teachers import DEMO_PERIOD  # teaching learners' period: the preset's demo_every
-from sgim.types import DEMOS_ONLY, GOAL_RANDOM, RANDOM, SAGG_RIAC, SGIM_ACTS, SGIM_D
+from sgim.types import (
+    DEMOS_ONLY,
+    GOAL_LEARNERS,
+    GOAL_RANDOM,
+    RANDOM,
+    SAGG_RIAC,
+    SGIM_ACTS,
+    SGIM_D,
+)
 
 #: the paper's four algorithms (algorithms §8) and the goal-random ablation, in figure order
 ALL_LEARNERS: tuple[str, ...] = (RANDOM, GOAL_RANDOM, SAGG_RIAC, SGIM_D, DEMOS_ONLY)
-#: learners that generate goals and so take SAGG-RIAC's low-level parameters
-GOAL_LEARNERS: frozenset[str] = frozenset({GOAL_RANDOM, SAGG_RIAC, SGIM_D, SGIM_ACTS})
 TASK_SPACES: tuple[str, ...] = ("small", "large")
 
 

@@ -131,7 +131,7 @@ class FishingRod:
     rest: list[float] | None = None
     line: str = "limit"
     name: str = "fishing"
-    #: the inverse model every learner starts from on the rod (``Environment`` protocol): the
+    #: the inverse model the goal learners start from on the rod (``Environment`` protocol): the
     #: ``gp`` at the kernel width and noise sd that its marginal likelihood picks for 96 % of the
     #: rod's neighbourhoods (``benchmarks/gp_hyperparameters.py``); it lowers SAGG-RIAC's error in
     #: both task spaces against the local-linear model (docs/inverse_model.md)
