@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 
@@ -202,23 +204,31 @@ def test_gp_likelihood_picks_the_grid_point_of_the_largest_marginal_likelihood()
         model.gp_hyperparameters(mem, y[:1])
 
 
-@pytest.mark.parametrize("size", [1e300, np.inf])
+@pytest.mark.parametrize("step", ["huge", "overflow", "invalid"])
 def test_gp_step_that_overflows_stays_finite_and_within_the_limit(
-    size: float, monkeypatch: pytest.MonkeyPatch
+    step: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """Far from the data a vanishing Jacobian's damped step can overflow (a NaN action ended a
     rod run with width 0.5): a huge finite step is pulled back to the step limit, a non-finite
-    one is dropped."""
+    one is dropped, and neither makes numpy warn (warnings are errors here: the warning had
+    reached the console of ``sgim reproduce``)."""
     mem = _linear_memory(n=40, spread=0.2)
     model = InverseModel(kind="gp", iterations=2, step_limit=1.0)
     plain = model.infer(mem, np.array([0.15, -0.1]), Box.cube(3, 10.0))
-    monkeypatch.setattr(InverseModel, "_damped_step", lambda self, jac, r: np.full(3, size))
-    got = model.infer(mem, np.array([0.15, -0.1]), Box.cube(3, 10.0))
+    made = {
+        "huge": lambda: np.full(3, 1e300),
+        "overflow": lambda: np.full(3, 1e300) * 1e300,  # inf, with an overflow
+        "invalid": lambda: np.full(3, np.inf) * 0.0,  # NaN, with an invalid operation
+    }[step]
+    monkeypatch.setattr(InverseModel, "_damped_step", lambda self, jac, r: made())
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        got = model.infer(mem, np.array([0.15, -0.1]), Box.cube(3, 10.0))
     assert np.isfinite(got).all() and np.isfinite(plain).all()
     i0 = int(mem.nearest_outcomes(np.array([0.15, -0.1]), 1)[1][0])
     a0 = mem.actions[i0]
     radius = float(np.max(np.linalg.norm(mem.actions - a0, axis=1)))  # k_gp >= 40: all points
-    if np.isfinite(size):  # pulled back along (1, 1, 1) to the limit
+    if step == "huge":  # pulled back along (1, 1, 1) to the limit
         np.testing.assert_allclose(got - a0, np.full(3, radius / np.sqrt(3)), rtol=1e-12)
     else:  # dropped: the start action
         np.testing.assert_array_equal(got, a0)

@@ -408,10 +408,12 @@ class InverseModel:
             if fit.jac_lin is not None:
                 y_hat = y_hat + fit.jac_lin @ (x - fit.a_m)
                 jac = jac + fit.jac_lin
-            step = self._damped_step(jac, g - y_hat)
             # a flat fit has no direction; far from the data the kernel weights underflow and
             # the relatively damped step of a vanishing J overflows (seen on the rod with
-            # width 0.5): keep the last finite point
+            # width 0.5): keep the last finite point. The overflow is expected there, so numpy
+            # is not to warn about it (the warning reached the console of `sgim reproduce`)
+            with np.errstate(over="ignore", invalid="ignore"):
+                step = self._damped_step(jac, g - y_hat)
             if step is None or not np.isfinite(step).all():
                 break
             x = x + step
