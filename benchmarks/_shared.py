@@ -20,11 +20,18 @@ from sgim.memory import FloatArray
 
 
 def default_run(
-    env: str, seed: int, movements: int
+    env: str, seed: int, movements: int, learner_params: dict[str, Any] | None = None
 ) -> tuple[dict[str, Any], FloatArray, FloatArray]:
-    """One real run of the default SAGG-RIAC (small task space, evaluated at its end): its
-    record and the actions and outcomes its memory holds (the OK movements of ``trace.npz``)."""
-    config = RunConfig(env=env, movements=movements, eval_every=movements, seed=seed)
+    """One real run of SAGG-RIAC (default parameters but ``learner_params``; small task space,
+    evaluated at its end): its record and the actions and outcomes its memory holds (the OK
+    movements of ``trace.npz``)."""
+    config = RunConfig(
+        env=env,
+        movements=movements,
+        eval_every=movements,
+        seed=seed,
+        learner_params=learner_params or {},
+    )
     with tempfile.TemporaryDirectory() as tmp:
         record = run(config, Path(tmp) / "run")
         with np.load(Path(tmp) / "run" / TRACE_FILE) as trace:

@@ -1,6 +1,8 @@
 """Which kernel width and noise the ``gp`` model's likelihood picks, environment by environment.
 
-After a real ``sgim run`` of the default SAGG-RIAC (``--movements`` movements, small task space),
+After a real ``sgim run`` of SAGG-RIAC with the local-linear inverse model (the library's default;
+on the rod it is not the default any more, since this benchmark's answer made the ``gp`` the
+rod's: the evidence must not depend on its conclusion; ``--movements`` movements, small task space),
 its memory is rebuilt from ``trace.npz`` and ``InverseModel(kind="gp", gp_hyper="likelihood")``
 reports, for every benchmark goal, the grid point ``(length scale in median neighbour distances,
 noise sd)`` its neighbourhood's marginal likelihood chose (``InverseModel.gp_hyperparameters``;
@@ -33,6 +35,8 @@ from sgim.inverse import InverseModel
 from sgim.sets import default_benchmark
 
 ENVS = ("arm7-classic", "arm50-classic", "fishing")
+#: the inverse model of the runs whose memories are asked
+LOCAL_LINEAR = {"kind": "local-linear"}
 #: grid points listed per environment, most chosen first
 TOP = 4
 
@@ -40,7 +44,9 @@ TOP = 4
 def choices(env_name: str, seed: int, movements: int) -> Counter[tuple[float, float]]:
     """How often each grid point is chosen over the benchmark goals, after one default run."""
     env = make_env(env_name)
-    _, actions, outcomes = default_run(env_name, seed, movements)
+    # local-linear, the library's default: the rod's own default (the ``gp`` this benchmark's
+    # answer chose) would make the evidence depend on its conclusion
+    _, actions, outcomes = default_run(env_name, seed, movements, {"inverse": LOCAL_LINEAR})
     goals = default_benchmark(env).goals
     model = InverseModel(kind="gp", gp_hyper="likelihood")
     memory = model.new_memory(env.motor_space.dim, goals.shape[1])

@@ -9,7 +9,9 @@ timed in the same run so that their ratios are meaningful on a loaded machine:
   neighbourhoods computed on demand: ``docs/performance.md``);
 - ``kept-lists``: the same learner on a memory that keeps every point's neighbourhood up to date
   on insert (the design before issue 12: one float32 scan over all actions per insert);
-- ``paper``: the paper's low level and reliability-weighted model (``PAPER_LOW_LEVEL``).
+- ``paper``: the paper's low level and reliability-weighted model (``PAPER_LOW_LEVEL``);
+- ``rod-gp``: the default low level with the inverse model the fishing rod gives its goal
+  learners (``FishingRod.inverse_defaults``: the ``gp`` at width 0.5, noise 0.04).
 
 Random actions are the worst case for any index (nothing clusters). Run:
 
@@ -37,20 +39,24 @@ from rich.table import Table  # noqa: E402
 from sgim.competence import competence  # noqa: E402
 from sgim.config import build_dataclass  # noqa: E402
 from sgim.envs import PlanarArm  # noqa: E402
+from sgim.envs.fishing import FishingRod  # noqa: E402
 from sgim.io import atomic_write_json  # noqa: E402
 from sgim.learners import SaggRiac  # noqa: E402
 from sgim.learners.sagg_riac import PAPER_LOW_LEVEL, SaggRiacParams  # noqa: E402
 from sgim.memory import Memory  # noqa: E402
 
 SIZES = (1_000, 10_000, 100_000)
-VARIANTS = ("default", "kept-lists", "paper")
+VARIANTS = ("default", "kept-lists", "paper", "rod-gp")
+#: ``learner_params`` of each variant (``kept-lists`` changes the memory, below)
+VARIANT_PARAMS: dict[str, dict[str, Any]] = {
+    "paper": PAPER_LOW_LEVEL,
+    "rod-gp": {"inverse": dict(FishingRod.inverse_defaults)},
+}
 
 
 def make_learner(joints: int, variant: str, seed: int) -> tuple[SaggRiac, PlanarArm]:
     env = PlanarArm(joints=joints, joint_range=np.pi / 3, length_ratio=1.0, noise=0.005)
-    params = build_dataclass(
-        SaggRiacParams, PAPER_LOW_LEVEL if variant == "paper" else {}, "learner_params"
-    )
+    params = build_dataclass(SaggRiacParams, VARIANT_PARAMS.get(variant, {}), "learner_params")
     learner = SaggRiac(
         motor_space=env.motor_space,
         task_space=env.outcome_space,
