@@ -48,6 +48,7 @@ def finish(
     options = (
         f"--{name.replace('_', '-')} {' '.join(map(str, v)) if isinstance(v, list) else v}"
         for name, v in vars(args).items()
+        if v is not None  # an option left at its "all" default
     )
     command = f"python benchmarks/{script} {' '.join(options)}"
     out = args.out

@@ -145,7 +145,13 @@ def main() -> None:
     Console().print(table)
     command = "python benchmarks/learner_cost.py " + " ".join(
         f"--{k} {' '.join(map(str, v)) if isinstance(v, list) else v}"
-        for k, v in (("moves", args.moves), ("joints", args.joints), ("sizes", sizes))
+        for k, v in (
+            ("moves", args.moves),
+            ("joints", args.joints),
+            ("sizes", sizes),
+            ("variants", args.variants),
+            ("out", args.out),
+        )
     )
     atomic_write_json(args.out, {"command": command, "moves": args.moves, "rows": rows})
 

@@ -341,20 +341,28 @@ def test_run_config_checks_names_where_it_is_built(field: str, value: str, messa
 )
 def test_the_rods_goal_learners_start_from_its_inverse_model(learner: str, rod_kind: str) -> None:
     """On the fishing rod a goal learner's inverse model is the rod's ``gp`` (width 0.5, noise
-    0.04) unless the run says otherwise, key by key; random babbling and demonstrations-only keep
-    local-linear, as every learner does on an arm."""
+    0.04) unless the run names a kind (then the library's model of that kind, with its own
+    defaults); other keys override the rod's one by one. Random babbling and demonstrations-only
+    keep local-linear, as every learner does on an arm."""
     from sgim.experiment.run_config import build
 
-    inv = build(RunConfig(env="fishing", learner=learner)).learner.params.inverse  # type: ignore[attr-defined]
+    def inverse(env: str, params: dict[str, Any]) -> tuple[str, float, float]:
+        cfg = RunConfig(env=env, learner=learner, learner_params={"inverse": params})
+        inv = build(cfg).learner.params.inverse  # type: ignore[attr-defined]
+        return inv.kind, inv.length_scale, inv.noise
+
     scale, noise = (0.5, 0.04) if rod_kind == "gp" else (1.5, 0.02)
-    assert (inv.kind, inv.length_scale, inv.noise) == (rod_kind, scale, noise)
-    set_kind = RunConfig(
-        env="fishing", learner=learner, learner_params={"inverse": {"kind": "local-linear"}}
+    assert inverse("fishing", {}) == (rod_kind, scale, noise)
+    assert inverse("fishing", {"noise": 0.05}) == (rod_kind, scale, 0.05)
+    assert inverse("fishing", {"kind": "local-linear"}) == ("local-linear", 1.5, 0.02)
+    assert inverse("fishing", {"kind": "gp"}) == ("gp", 1.5, 0.02)
+    # the as-written presets name the paper's model: their inputs are what they were
+    assert inverse("fishing", {"kind": "reliability", "distinct": False}) == (
+        "reliability",
+        1.5,
+        0.02,
     )
-    inv = build(set_kind).learner.params.inverse  # type: ignore[attr-defined]
-    assert (inv.kind, inv.length_scale, inv.noise) == ("local-linear", scale, noise)
-    inv = build(RunConfig(env="arm7-classic", learner=learner)).learner.params.inverse  # type: ignore[attr-defined]
-    assert (inv.kind, inv.length_scale, inv.noise) == ("local-linear", 1.5, 0.02)
+    assert inverse("arm7-classic", {}) == ("local-linear", 1.5, 0.02)
 
 
 def test_the_rods_inverse_model_reaches_sgim_acts() -> None:

@@ -159,14 +159,22 @@ def build(config: RunConfig) -> Setup:
 def learner_params_for(env: Environment, learner: str, params: dict[str, Any]) -> dict[str, Any]:
     """``params`` of a goal learner (``GOAL_LEARNERS``) with ``inverse`` started from the
     environment's ``inverse_defaults`` (an optional attribute of the ``Environment`` protocol,
-    e.g. the fishing rod's ``gp``); keys the run gives under ``learner_params.inverse`` override
-    it, key by key. Random babbling and demonstrations-only keep the library's default: their
-    memories (clustered round the natural outcome, or round the demonstrations) are served
-    better by it (docs/inverse_model.md, "The fishing rod's default")."""
+    e.g. the fishing rod's ``gp``) unless the run names an ``inverse.kind``: the environment's
+    model replaces the library's default one, and its other keys the run gives override it one
+    by one; naming a kind asks for the library's model of that kind with its own defaults (so
+    ``kind = "local-linear"`` is exactly the library's default, and a run recorded before an
+    environment named its model resumes with it). Random babbling and demonstrations-only keep
+    the library's default: their memories (clustered round the natural outcome, or round the
+    demonstrations) are read better by it (docs/inverse_model.md, "The fishing rod's default")."""
     defaults = getattr(env, "inverse_defaults", None)
     inverse = params.get("inverse", {})
     # a bad ``inverse`` value is left to the learner, which names it
-    if learner not in GOAL_LEARNERS or not defaults or not isinstance(inverse, Mapping):
+    if (
+        learner not in GOAL_LEARNERS
+        or not defaults
+        or not isinstance(inverse, Mapping)
+        or "kind" in inverse
+    ):
         return params
     return {**params, "inverse": {**defaults, **inverse}}
 
