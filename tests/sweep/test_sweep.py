@@ -190,6 +190,28 @@ def test_any_executor_and_rerun_skips_finished_runs(reference: Path, tmp_path: P
     assert len(json.loads((tmp_path / SWEEP_FILE).read_text())["sessions"]) == 2
 
 
+def test_a_complete_run_made_with_other_defaults_is_refused_not_skipped(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """After an upgrade that changes a default (here: the arm naming its own inverse model, as
+    the fishing rod does), a rerun into the old folder must not report the old runs as the new
+    default's: the sweep refuses, naming the run and the parameter."""
+    from sgim.envs.arm import PlanarArm
+
+    small = TINY.replace(learners=["sagg-riac"], task_spaces=["small"], movements=100)
+    with ThreadPoolExecutor(1) as pool:
+        assert run_sweep(small, tmp_path, pool).count("done") == 1
+        assert run_sweep(small, tmp_path, pool).count("skipped") == 1  # same sgim: skipped
+        monkeypatch.setattr(PlanarArm, "inverse_defaults", {"kind": "nearest"}, raising=False)
+        with pytest.raises(
+            ConfigError,
+            match=r"learner_params.inverse.kind: the run being resumed has 'local-linear', the "
+            r"command asks for 'nearest'.*complete run sagg-riac-small/seed-0",
+        ):
+            run_sweep(small, tmp_path, pool)
+    assert (tmp_path / "runs/sagg-riac-small/seed-0/result.json").is_file()  # nothing lost
+
+
 def test_more_seeds_extend_a_sweep_another_protocol_is_refused(tmp_path: Path) -> None:
     small = TINY.replace(learners=["random"], task_spaces=["small"], movements=100)
     with ThreadPoolExecutor(1) as pool:

@@ -104,12 +104,16 @@ class Setup:
     eval_rng: np.random.Generator
 
 
-def build(config: RunConfig) -> Setup:
-    """Resolve a configuration into objects; every invalid field raises ``ConfigError``."""
-    try:
-        env = make_env(config.env, **config.env_params)
-    except ValueError as exc:
-        raise ConfigError(str(exc)) from None
+def build(config: RunConfig, env: Environment | None = None) -> Setup:
+    """Resolve a configuration into objects; every invalid field raises ``ConfigError``.
+
+    ``env``: an environment already made from ``config.env`` and ``config.env_params`` (a sweep
+    checking many runs of one environment makes it once)."""
+    if env is None:
+        try:
+            env = make_env(config.env, **config.env_params)
+        except ValueError as exc:
+            raise ConfigError(str(exc)) from None
     task_space = env.outcome_space.scaled(config.scale)
     _check_coordinates(
         "task_space_scale",

@@ -30,8 +30,10 @@ from pathlib import Path
 from typing import Any
 
 from sgim.config import ConfigError
-from sgim.experiment.run_config import RunConfig
-from sgim.experiment.rundir import RESULT_FILE, complete_run_problem
+from sgim.envs import Environment, make_env
+from sgim.experiment.inputs import check_inputs, run_inputs
+from sgim.experiment.run_config import RunConfig, build
+from sgim.experiment.rundir import RESULT_FILE, complete_run_problem, read_config_record
 from sgim.io import LockHeld, atomic_write_json, hold_lock, writable_dir_problem
 from sgim.sweep.executors import local_executor, stop_pool, thread_env
 from sgim.sweep.preset import Preset, RunSpec
@@ -134,7 +136,8 @@ def run_sweep(
     with _lock(out_dir):
         record = _open_record(out_dir, preset)
         prior_runs = record.get("runs") or {}
-        states = [_initial_state(out_dir, s, prior_runs.get(s.key)) for s in specs]
+        envs: dict[str, Environment] = {}
+        states = [_initial_state(out_dir, s, prior_runs.get(s.key), envs) for s in specs]
         result = SweepResult(out_dir, states, 0.0)
         own_executor = executor is None
         label = executor_label or (
@@ -238,8 +241,11 @@ def _absorb(st: RunState, fut: Future[dict[str, Any]]) -> None:
     st.host = res.get("host")
 
 
-def _initial_state(out_dir: Path, spec: RunSpec, prior: dict[str, Any] | None) -> RunState:
-    """A run's state at the start of a session: ``skipped`` if complete; attempts carried over."""
+def _initial_state(
+    out_dir: Path, spec: RunSpec, prior: dict[str, Any] | None, envs: dict[str, Environment]
+) -> RunState:
+    """A run's state at the start of a session: ``skipped`` if complete (and made with the
+    inputs this sgim would run it with: ``_check_complete_run``); attempts carried over."""
     st = RunState(
         key=spec.key,
         condition=spec.condition,
@@ -252,6 +258,7 @@ def _initial_state(out_dir: Path, spec: RunSpec, prior: dict[str, Any] | None) -
     )
     run_dir = out_dir / spec.rel_dir
     if (run_dir / RESULT_FILE).is_file() and complete_run_problem(run_dir) is None:
+        _check_complete_run(run_dir, spec, envs)
         res = json.loads((run_dir / RESULT_FILE).read_text())
         st.status = "skipped"
         st.final = res.get("final")
@@ -259,6 +266,27 @@ def _initial_state(out_dir: Path, spec: RunSpec, prior: dict[str, Any] | None) -
         st.wall_s = (prior or {}).get("wall_s")
         st.host = (prior or {}).get("host")
     return st
+
+
+def _check_complete_run(run_dir: Path, spec: RunSpec, envs: dict[str, Environment]) -> None:
+    """Refuse a complete run whose recorded inputs (every resolved parameter, file hashes, the
+    sgim version: ``sgim.experiment.inputs``) differ from what this sgim would run for ``spec``
+    (e.g. a default changed since), naming the run and the input: skipping it would report old
+    results as this sgim's. ``envs`` caches one environment per (name, parameters)."""
+    record = read_config_record(run_dir)
+    if record is None or "inputs" not in record:  # an sgim without input records: as before
+        return
+    config = spec.config
+    key = json.dumps([config.env, config.env_params], sort_keys=True)
+    if key not in envs:
+        envs[key] = make_env(config.env, **config.env_params)
+    try:
+        check_inputs(record["inputs"], run_inputs(build(config, envs[key])), str(run_dir))
+    except ConfigError as exc:
+        raise ConfigError(
+            f"{exc}: the complete run {spec.key} was made with other inputs than this sgim "
+            "would use; rerun into a new --out (or delete that run)"
+        ) from None
 
 
 #: preset fields that only choose which runs a sweep holds: changing them extends (or narrows)
