@@ -400,31 +400,30 @@ class InverseModel:
             return a0.copy()
         a, ell2, alpha = fit.actions, fit.ell2, fit.alpha
         x = a0.copy()
-        for _ in range(self.iterations):
-            diff = x - a  # (k, n_a)
-            w = fit.s2 * np.exp(action_sq_distances(diff, 0.0) / (-2.0 * ell2))
-            y_hat = fit.y_m + w @ alpha
-            jac = (alpha.T * w) @ diff / (-ell2)  # (n_y, n_a)
-            if fit.jac_lin is not None:
-                y_hat = y_hat + fit.jac_lin @ (x - fit.a_m)
-                jac = jac + fit.jac_lin
-            # a flat fit has no direction; far from the data the kernel weights underflow and
-            # the relatively damped step of a vanishing J overflows (seen on the rod with
-            # width 0.5): keep the last finite point. The overflow is expected there, so numpy
-            # is not to warn about it (the warning reached the console of `sgim reproduce`)
-            with np.errstate(over="ignore", invalid="ignore"):
+        # far from the data the kernel weights underflow and the relatively damped step of a
+        # vanishing J overflows (seen on the rod with width 0.5); that is handled below (a
+        # non-finite step is dropped, a huge one pulled back), so numpy is not to warn about it
+        # (the warning reached the console of `sgim reproduce`)
+        with np.errstate(over="ignore", invalid="ignore"):
+            for _ in range(self.iterations):
+                diff = x - a  # (k, n_a)
+                w = fit.s2 * np.exp(action_sq_distances(diff, 0.0) / (-2.0 * ell2))
+                y_hat = fit.y_m + w @ alpha
+                jac = (alpha.T * w) @ diff / (-ell2)  # (n_y, n_a)
+                if fit.jac_lin is not None:
+                    y_hat = y_hat + fit.jac_lin @ (x - fit.a_m)
+                    jac = jac + fit.jac_lin
                 step = self._damped_step(jac, g - y_hat)
-            if step is None or not np.isfinite(step).all():
-                break
-            x = x + step
-            with np.errstate(over="ignore"):  # an overflow is handled below
+                if step is None or not np.isfinite(step).all():  # flat, or overflowed: stop
+                    break
+                x = x + step
                 off = float(np.sqrt(action_sq_distances(x, a0)))
-            if off > fit.limit:
-                d = x - a0
-                if not np.isfinite(off):  # the squares overflowed: measure a rescaled d
-                    d = d / float(np.abs(d).max())
-                    off = float(np.sqrt(d @ d))
-                x = a0 + d * (fit.limit / off)
+                if off > fit.limit:
+                    d = x - a0
+                    if not np.isfinite(off):  # the squares overflowed: measure a rescaled d
+                        d = d / float(np.abs(d).max())
+                        off = float(np.sqrt(d @ d))
+                    x = a0 + d * (fit.limit / off)
         return x
 
     def gp_hyperparameters(self, memory: Memory, goal: ArrayLike) -> tuple[float, float]:
