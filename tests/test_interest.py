@@ -345,6 +345,74 @@ def _run(model: InterestModel, rng: np.random.Generator, steps: int, t0: int = 0
     return out
 
 
+def test_update_many_builds_the_tree_of_one_update_per_goal() -> None:
+    rng = np.random.default_rng(4)
+    goals = rng.uniform(-0.2, 1.2, (1500, 2))  # some outside: clipped in both
+    gammas = -np.exp(-np.arange(1500) * (goals[:, 0] + 0.2) / 300)
+    one, many = (InterestModel(UNIT2, InterestParams(g_max=25, zeta=12)) for _ in range(2))
+    _feed(one, goals, gammas)
+    for i in range(0, 1500, 50):
+        many.update_many(goals[i : i + 50], gammas[i : i + 50])
+    assert len(one.leaves()) > 20 and _states_equal(one.state(), many.state())
+    with pytest.raises(ValueError, match="goals must have shape"):
+        many.update_many(goals[:3], gammas[:2])
+    with pytest.raises(ValueError, match="finite"):
+        many.update_many([[0.1, np.nan]], [-0.5])
+
+
+def test_batched_goals_follow_the_rules_of_one_goal() -> None:
+    """``sample_many``: the modes in their proportions, interest-mode leaves ``∝ interest - min``,
+    low-competence goals in their leaf, random ones uniform in the task space."""
+    rng = np.random.default_rng(7)
+    model = InterestModel(UNIT2, InterestParams(g_max=20, zeta=10))
+    for i in range(600):
+        g = rng.uniform(size=2)
+        model.update(g, -float(np.exp(-i * (g[0] + 0.1) / 100)) * rng.uniform(0.5, 1))
+    leaves = model.leaves()
+    interest = np.array([r.interest for r in leaves])
+    goals, modes = model.sample_many(rng, 30_000)
+    assert goals.shape == (30_000, 2) and modes.shape == (30_000,)
+    assert np.all(UNIT2.contains(goals))
+    n = len(modes)
+    for mode, p in zip((1, 2, 3), (0.7, 0.2, 0.1), strict=True):
+        count = int(np.sum(modes == mode))
+        assert abs(count - n * p) <= 4 * math.sqrt(n * p * (1 - p)), (mode, count)
+    inside = np.array([r.box.contains(goals[modes == 1]) for r in leaves])
+    p = (interest - interest.min()) / (interest - interest.min()).sum()
+    counts, m = inside.sum(axis=1), int(np.sum(modes == 1))
+    assert counts[np.argmin(interest)] == 0
+    assert np.all(np.abs(counts - m * p) <= 4 * np.sqrt(m * p * (1 - p)) + 1)
+    np.testing.assert_allclose(goals[modes == 2].mean(axis=0), 0.5, atol=0.02)
+    # low competence: around the lowest-competence goal of a leaf, clipped to that leaf
+    low = goals[modes == 3]
+    assert np.all(np.array([r.box.contains(low) for r in leaves]).sum(axis=0) >= 1)
+    st = model.state()
+    centres = []
+    for slot in range(len(leaves)):
+        ids = np.flatnonzero(st["leaf_of_goal"] == slot)
+        if ids.size:
+            centres.append(st["goals"][ids[np.argmin(st["competences"][ids])]])
+
+    def to_centres(x: np.ndarray) -> float:
+        return float(np.min(np.linalg.norm(x[:, None] - np.array(centres)[None], axis=2), 1).mean())
+
+    assert to_centres(low) < 0.5 * to_centres(goals[modes == 2])  # 0.36 here
+    for i in range(600, 900):  # more splits after the first batch: leaf boxes kept in step
+        g = rng.uniform(size=2)
+        model.update(g, -float(np.exp(-i * (g[0] + 0.1) / 100)) * rng.uniform(0.5, 1))
+    leaves = model.leaves()
+    assert len(leaves) > len(interest)
+    goals, modes = model.sample_many(rng, 20_000)
+    inside = np.array([r.box.contains(goals[modes == 1]) for r in leaves])
+    weight = np.array([r.interest for r in leaves])
+    p = (weight - weight.min()) / (weight - weight.min()).sum()
+    counts, m = inside.sum(axis=1), int(np.sum(modes == 1))
+    assert np.all(np.abs(counts - m * p) <= 4 * np.sqrt(m * p * (1 - p)) + 1)
+    empty = InterestModel(UNIT2)
+    g, md = empty.sample_many(rng, 500)
+    assert np.all(UNIT2.contains(g)) and set(md.tolist()) <= {1, 2, 3}
+
+
 def test_state_round_trip_continues_bit_identically(tmp_path: Path) -> None:
     params = InterestParams(g_max=30, zeta=20)
     model = InterestModel(UNIT2, params)

@@ -133,6 +133,43 @@ def test_models_computed_goal_by_goal_give_the_same_bits_in_a_batch(kind: str) -
     assert arm.motor_space.contains(batch).all()
 
 
+@pytest.mark.parametrize("kind", ["local-linear", "nearest", "reliability"])
+def test_batch_of_goals_computes_the_same_actions(kind: str) -> None:
+    """``infer_batch`` (SAGG-RIAC's goals per ask): the local-linear fit stacked over goals
+    equals ``infer`` up to rounding; other kinds are ``infer`` itself."""
+    arm = PlanarArm(joints=7)
+    mem = filled(arm, 3000, seed=4, neighbourhood_k=None)
+    goals = np.random.default_rng(5).uniform(-1, 1, (40, 2))
+    model = InverseModel(kind=kind)  # type: ignore[arg-type]
+    batch = model.infer_batch(mem, goals, arm.motor_space)
+    single = model.infer(mem, goals, arm.motor_space)
+    if kind == "local-linear":
+        np.testing.assert_allclose(batch, single, rtol=0, atol=1e-12)
+        assert not np.array_equal(batch, mem.actions[mem.nearest_outcomes(goals, 1)[1][:, 0]])
+    else:
+        np.testing.assert_array_equal(batch, single)
+
+
+def test_batch_of_goals_keeps_the_anchor_where_nothing_can_be_fitted() -> None:
+    """One stored action (copies of it), or outcomes that do not vary: ``a_0`` itself, as in
+    ``infer``; a memory of one point: that point."""
+    box = Box([-1.0, -1.0], [1.0, 1.0])
+    model = InverseModel(kind="local-linear")
+    goals = np.array([[0.5, 0.5], [-0.2, 0.1]])
+    for acts, outs in (
+        (np.tile([[0.3, -0.4]], (6, 1)), np.random.default_rng(0).normal(size=(6, 2))),
+        # outcomes that do not vary (means exact: dY = 0)
+        (np.random.default_rng(1).uniform(-1, 1, (6, 2)), np.tile([[0.5, 0.25]], (6, 1))),
+        (np.array([[0.3, -0.4]]), np.array([[0.0, 0.0]])),
+    ):
+        mem = Memory(2, 2, neighbourhood_k=None)
+        mem.add(acts, outs)
+        batch = model.infer_batch(mem, goals, box)
+        np.testing.assert_array_equal(batch, model.infer(mem, goals, box))
+        anchors = mem.actions[mem.nearest_outcomes(goals, 1)[1][:, 0]]
+        np.testing.assert_array_equal(batch, anchors)
+
+
 def test_neighbourhood_cache_does_not_change_answers() -> None:
     arm = PlanarArm(joints=5)
     cached, plain = filled(arm, 1500, seed=6), filled(arm, 1500, seed=6, neighbourhood_k=None)

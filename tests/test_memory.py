@@ -411,6 +411,30 @@ def test_on_demand_neighbourhoods_stay_exact_as_the_memory_grows(n_a: int) -> No
             assert len(mem._aindex.trees) >= 2  # answers merged across straddling trees
 
 
+@pytest.mark.parametrize("n_a", [3, 16])
+@pytest.mark.parametrize("shrunk", [True, False])
+def test_batched_neighbourhoods_equal_brute_force(n_a: int, shrunk: bool) -> None:
+    """``neighbour_indices`` (all points at once: one query per kd-tree tier and a tree over the
+    buffer, or one float32 matrix product) gives each point's exact ``K_p``, ties by index,
+    with coarse values (many ties), copies of one action, and points asked twice."""
+    rng = np.random.default_rng(10 + n_a)
+    n = 700 if shrunk else 3000  # unshrunk: above _SCAN_EXACT_MAX and one action BLOCK
+    A = np.round(rng.uniform(-1, 1, (n, n_a)), 1)
+    A[n - 60 :] = A[7]  # 61 copies of one action: more than a tree is first asked for
+    Y = rng.normal(size=(n, 2))
+    with small_index() if shrunk else contextlib.nullcontext():
+        mem = Memory(n_a, 2, neighbourhood_k=None)
+        for i in range(0, n, 97):
+            mem.add(A[i : i + 97], Y[i : i + 97])
+            points = rng.integers(0, len(mem), 12)
+            points[:3] = [7, 7, len(mem) - 1]
+            for k in (1, 10):
+                kidx = mem.neighbour_indices(points, k)
+                assert kidx.shape == (12, min(k, len(mem)))
+                for j, p in enumerate(points):
+                    np.testing.assert_array_equal(kidx[j], brute(mem.actions, mem.actions[p], k)[1])
+
+
 def test_resumed_run_ends_identical_to_uninterrupted_run() -> None:
     arm = PlanarArm(joints=7)
     start = np.random.default_rng(1)

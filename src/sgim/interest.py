@@ -329,6 +329,8 @@ class InterestModel:
             np.empty((0, self._dim)),
         )
         self._leaves: list[_Leaf] = [root]
+        #: the leaves' lower and upper corners, in slot order (``sample_many``; None: not made)
+        self._bounds: tuple[FloatArray, FloatArray] | None = None
         self._interest = np.zeros(16, dtype=float)  # per leaf slot, in sync with _leaves
 
     # ----------------------------------------------------------------------------- properties
@@ -376,6 +378,54 @@ class InterestModel:
         goal = np.clip(centre + sigma * rng.standard_normal(self._dim), low, leaf.high)
         return goal, GoalMode.LOW_COMPETENCE
 
+    def sample_many(self, rng: np.random.Generator, b: int) -> tuple[FloatArray, IntArray]:
+        """``b`` goals ``(b, n_y)`` from the tree as it is, and their modes ``(b,)``
+        (:class:`GoalMode` values): :meth:`sample`'s rule for each, with the draws made per
+        batch (all mode draws, then the leaves, then the positions), so the goals differ from
+        ``b`` calls of :meth:`sample`. SAGG-RIAC's ``goals_per_ask > 1``."""
+        c1, c2 = self._params._thresholds
+        u = rng.random(b)
+        random = (c1 <= u) & (u < c2)
+        modes = np.where(u < c1, int(GoalMode.INTEREST), int(GoalMode.LOW_COMPETENCE))
+        modes[random] = int(GoalMode.RANDOM)
+        goals = np.empty((b, self._dim))
+        n_random = int(random.sum())
+        goals[random] = rng.uniform(self._space.low, self._space.high, size=(n_random, self._dim))
+        rest = np.flatnonzero(~random)
+        slots = self._choose_slots(rng, rest.shape[0])
+        if self._bounds is None:  # made on first use, then kept in step by _apply_split
+            self._bounds = (
+                np.array([leaf.low for leaf in self._leaves]).reshape(-1, self._dim),
+                np.array([leaf.high for leaf in self._leaves]).reshape(-1, self._dim),
+            )
+        low, high = self._bounds[0][slots], self._bounds[1][slots]
+        counts = np.array([self._leaves[s].n for s in slots.tolist()], dtype=np.int64)
+        goals[rest] = rng.uniform(low, high)
+        near = (u[rest] >= c2) & (counts > 0)  # low competence in a leaf with goals
+        if np.any(near):
+            leaves = [self._leaves[s] for s in slots[near].tolist()]
+            centre = self._goals[[leaf.ids[leaf.min_pos] for leaf in leaves]]
+            sigma = self._params.mode3_sigma * (high[near] - low[near])
+            # clipped to the points routed to the leaf, as in sample
+            lo = np.where(low[near] > self._space.low, np.nextafter(low[near], np.inf), low[near])
+            noise = rng.standard_normal((len(leaves), self._dim))
+            goals[rest[near]] = np.clip(centre + sigma * noise, lo, high[near])
+        return goals, modes.astype(np.int64)
+
+    def _choose_slots(self, rng: np.random.Generator, m: int) -> IntArray:
+        """``m`` leaf slots drawn as :meth:`_choose_slot` draws one."""
+        n_leaves = len(self._leaves)
+        if n_leaves == 1 or m == 0:
+            return np.zeros(m, dtype=np.int64)
+        w = self._interest[:n_leaves]
+        w = w - w.min()
+        cum = np.cumsum(w)
+        total = float(cum[-1])
+        if not total > _EQUAL_TOL:
+            return np.asarray(rng.integers(n_leaves, size=m), dtype=np.int64)
+        k = np.searchsorted(cum, rng.random(m) * total, side="right")
+        return np.minimum(k, int(np.flatnonzero(w > 0.0)[-1])).astype(np.int64)
+
     def _choose_slot(self, rng: np.random.Generator) -> int:
         """A leaf slot with probability ``∝ interest - min interest`` (uniform if all equal)."""
         n_leaves = len(self._leaves)
@@ -411,6 +461,26 @@ class InterestModel:
         if not math.isfinite(c):
             raise ValueError(f"competence must be a finite number, got {competence!r}")
         g = np.minimum(np.maximum(g, self._space.low), self._space.high)  # np.clip, cheaper
+        self._record(g, c)
+
+    def update_many(self, goals: ArrayLike, competences: ArrayLike) -> None:
+        """:meth:`update` for each row of ``goals`` ``(b, n_y)`` with its competence, in order
+        (the same tree as ``b`` calls), checked and clipped once for all rows."""
+        g = np.asarray(goals, dtype=float)
+        c = np.asarray(competences, dtype=float)
+        if g.ndim != 2 or g.shape[1] != self._dim or c.shape != (g.shape[0],):
+            raise ValueError(
+                f"goals must have shape (b, {self._dim}) and competences (b,), got "
+                f"{g.shape} and {c.shape}"
+            )
+        if not (np.isfinite(g).all() and np.isfinite(c).all()):
+            raise ValueError("goals and competences must be finite")
+        g = np.minimum(np.maximum(g, self._space.low), self._space.high)
+        for row, cr in zip(g, c.tolist(), strict=True):
+            self._record(row, cr)
+
+    def _record(self, g: FloatArray, c: float) -> None:
+        """Store one checked, clipped goal and its competence; route it; split if due."""
         gid = self._n
         if gid == self._gammas.shape[0]:
             self._goals = np.concatenate([self._goals, np.empty_like(self._goals)])
@@ -489,6 +559,10 @@ class InterestModel:
         )
         self._leaves[slot] = left
         self._leaves.append(right)
+        if self._bounds is not None:  # kept in step: rebuilding it per batch cost O(leaves)
+            low, high = self._bounds
+            low[slot], high[slot] = left.low, left.high
+            self._bounds = (np.vstack([low, right.low]), np.vstack([high, right.high]))
         if right_slot == self._interest.shape[0]:
             self._interest = np.concatenate([self._interest, np.zeros_like(self._interest)])
         zeta, literal = self._params.zeta, self._params.divide_by_zeta

@@ -326,6 +326,64 @@ class InverseModel:
         a_g = np.add.reduce(memory.actions[k_best] * coef[:, None], axis=0)
         return np.minimum(np.maximum(a_g, motor_space.low), motor_space.high)
 
+    def infer_batch(
+        self,
+        memory: Memory,
+        goals: ArrayLike,
+        motor_space: Box,
+        nearest: IntArray | None = None,
+    ) -> FloatArray:
+        """The actions for goals ``(Q, n_y) -> (Q, n_a)``, the local-linear model computed for all
+        goals at once (stacked products and solves; other kinds: :meth:`infer`). ``nearest``:
+        the index of each goal's nearest stored outcome, if the caller has it.
+
+        The same formulas as :meth:`infer`, but the stacked products may round differently in
+        the last bits, so this serves only SAGG-RIAC's ``goals_per_ask > 1`` (a batch of goals
+        per ask); evaluation and one goal per movement keep :meth:`infer`."""
+        g = _checked_goals(memory, np.asarray(goals, dtype=float), motor_space)
+        if self.kind != "local-linear":
+            out: FloatArray = self.infer(memory, g, motor_space)
+            return out
+        if nearest is None:
+            nearest = memory.nearest_outcomes(g, 1)[1][:, 0]
+        out = self._local_linear_batch(memory, g, np.asarray(nearest, dtype=np.int64))
+        return np.minimum(np.maximum(out, motor_space.low), motor_space.high)
+
+    def _local_linear_batch(self, memory: Memory, g: FloatArray, i0: IntArray) -> FloatArray:
+        """:meth:`_local_linear` for goals ``g`` ``(Q, n_y)`` with nearest points ``i0``
+        ``(Q,)``, before clipping; a goal whose fit or step is degenerate keeps ``a_0``."""
+        kidx = memory.neighbour_indices(i0, self.k_local)  # (Q, k), each anchor first
+        a = memory.actions[kidx]
+        y = memory.outcomes[kidx]
+        a0 = a[:, 0]
+        if kidx.shape[1] < 2:
+            return a0.copy()
+        a_m = a.mean(axis=1)
+        y_m = y.mean(axis=1)
+        da = a - a_m[:, None, :]
+        dy = y - y_m[:, None, :]
+        gram = da @ da.transpose(0, 2, 1)  # (Q, k, k)
+        lam = self.ridge * np.trace(gram, axis1=1, axis2=2)
+        fit = lam > 0.0  # else all neighbours are one action: nothing to fit
+        eye_k = _identity(kidx.shape[1])
+        lhs = np.where(fit[:, None, None], gram + lam[:, None, None] * eye_k, eye_k)
+        jac = dy.transpose(0, 2, 1) @ np.linalg.solve(lhs, da)  # (Q, n_y, n_a)
+        residual = g - (y_m + np.einsum("qij,qj->qi", jac, a0 - a_m))
+        jjt = jac @ jac.transpose(0, 2, 1)
+        mu = self.damping * np.trace(jjt, axis1=1, axis2=2)
+        move = fit & (mu > 0.0)  # else the outcomes do not vary over the neighbourhood
+        eye_y = _identity(jac.shape[1])
+        lhs_y = np.where(move[:, None, None], jjt + mu[:, None, None] * eye_y, eye_y)
+        coef = np.linalg.solve(lhs_y, residual[:, :, None])[:, :, 0]
+        step = np.einsum("qji,qj->qi", jac, coef)  # J^T (J J^T + mu I)^-1 residual
+        radius = np.sqrt(np.max(np.sum((a - a0[:, None, :]) ** 2, axis=2), axis=1))
+        norm = np.sqrt(np.sum(step * step, axis=1))
+        limit = self.step_limit * radius
+        with np.errstate(divide="ignore", invalid="ignore"):  # norm 0: no shortening needed
+            scale = np.where(norm > limit, limit / norm, 1.0)
+        out: FloatArray = np.where(move[:, None], a0 + step * scale[:, None], a0)
+        return out
+
     def _infer_per_goal(self, memory: Memory, g: FloatArray, motor_space: Box) -> FloatArray:
         """The kinds computed goal by goal (identical bits whatever the batch)."""
         goals = _checked_goals(memory, g, motor_space)

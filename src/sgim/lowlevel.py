@@ -24,20 +24,41 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import Literal, TypedDict
 
 import numpy as np
+from numpy.typing import NDArray
 
 from sgim.inverse import InverseModel
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
-from sgim.types import Strategy
+from sgim.types import IntArray, Strategy
 
-__all__ = ["LOW_LEVELS", "LocalParams", "LowLevelKind", "exploration_probability", "reach"]
+__all__ = [
+    "LOW_LEVELS",
+    "LocalParams",
+    "LowLevelArgs",
+    "LowLevelKind",
+    "exploration_probability",
+    "reach",
+    "reach_many",
+]
 
 LowLevelKind = Literal["local", "paper"]
 #: the low-level strategies
 LOW_LEVELS: tuple[LowLevelKind, ...] = ("local", "paper")
+
+
+class LowLevelArgs(TypedDict):
+    """What :func:`reach` and :func:`reach_many` take besides the kind and the goal(s)."""
+
+    memory: Memory
+    inverse: InverseModel
+    motor_space: Box
+    rest_outcome: FloatArray
+    rng: np.random.Generator
+    local: LocalParams
+    explore_scale: float
 
 
 @dataclass(frozen=True)
@@ -109,6 +130,56 @@ def reach(
     a = inverse.infer(memory, goal, motor_space)
     a = a + local.sigma(d_c) * half * rng.standard_normal(motor_space.dim)
     return np.minimum(np.maximum(a, motor_space.low), motor_space.high), Strategy.LOCAL
+
+
+def reach_many(
+    kind: LowLevelKind,
+    *,
+    memory: Memory,
+    goals: FloatArray,
+    inverse: InverseModel,
+    motor_space: Box,
+    rest_outcome: FloatArray,
+    rng: np.random.Generator,
+    local: LocalParams,
+    explore_scale: float,
+) -> tuple[FloatArray, IntArray]:
+    """:func:`reach` for goals ``(B, n_y)`` against one memory: actions ``(B, n_a)`` and their
+    :class:`Strategy` codes ``(B,)``. The same rule per goal, the draws made per batch (the
+    exploration tests, then the random actions, then the perturbations) and the inverse model's
+    :meth:`~sgim.inverse.InverseModel.infer_batch`. SAGG-RIAC's ``goals_per_ask > 1``."""
+    b, n_a = goals.shape[0], motor_space.dim
+    u = rng.random(b)
+    explore: NDArray[np.bool_]
+    if len(memory) == 0:
+        explore = np.ones(b, dtype=bool)
+    elif kind == "paper":
+        d_c = memory.nearest_outcomes(goals, 1)[0][:, 0]
+        d_org = np.sqrt(np.sum((goals - rest_outcome) ** 2, axis=1))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            p = np.where(d_org > 0, np.minimum(1.0, explore_scale * d_c / d_org), d_c > 0)
+        explore = np.less(u, p)
+    else:
+        explore = np.less(u, local.p_random)
+    actions = np.empty((b, n_a))
+    actions[explore] = rng.uniform(motor_space.low, motor_space.high, size=(explore.sum(), n_a))
+    strategy = np.full(b, int(Strategy.EXPLORE), dtype=np.int64)
+    aim = np.flatnonzero(~explore)
+    if aim.size == 0:
+        return actions, strategy
+    dist, idx = memory.nearest_outcomes(goals[aim], 1)
+    a = inverse.infer_batch(memory, goals[aim], motor_space, nearest=idx[:, 0])
+    if kind == "paper":
+        actions[aim], strategy[aim] = a, int(Strategy.EXPLOIT)
+        return actions, strategy
+    d_c = dist[:, 0]
+    ratio = np.minimum(1.0, d_c / local.distance_scale)
+    sigma = np.maximum(local.sigma_min, local.sigma_max * ratio)
+    half = 0.5 * (motor_space.high - motor_space.low)
+    a = a + sigma[:, None] * half * rng.standard_normal((aim.size, n_a))
+    actions[aim] = np.minimum(np.maximum(a, motor_space.low), motor_space.high)
+    strategy[aim] = int(Strategy.LOCAL)
+    return actions, strategy
 
 
 def _finite(v: object) -> bool:

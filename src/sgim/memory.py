@@ -126,6 +126,15 @@ def outcome_variance(ys: ArrayLike) -> FloatArray:
     return np.add.reduce(np.add.reduce(dev, axis=-2), axis=-1) / k
 
 
+def _smallest(d2: FloatArray, ix: IntArray | None, kk: int) -> tuple[FloatArray, IntArray]:
+    """Per row of ``d2`` ``(Q, m)``, the ``kk`` smallest in ascending ``(d2, index)`` order, with
+    the indices ``ix`` (``None``: the column numbers)."""
+    if ix is None:
+        ix = np.broadcast_to(np.arange(d2.shape[1]), d2.shape)
+    order = np.lexsort((ix, d2), axis=-1)[:, :kk]
+    return np.take_along_axis(d2, order, 1), np.take_along_axis(ix, order, 1)
+
+
 def _tree(points: FloatArray) -> cKDTree:
     return cKDTree(np.array(points, dtype=float), leafsize=16, balanced_tree=False)
 
@@ -772,6 +781,123 @@ class Memory:
         if k == self._k:
             return self._kidx[p, :kk]
         return self._hood(p, kk)
+
+    def neighbour_indices(self, points: IntArray, k: int) -> IntArray:
+        """``K_p``'s indices ``(Q, k')`` for valid stored points ``points`` ``(Q,)``, each point's
+        own first (as :meth:`action_neighbourhoods`, without the variances), searched for all
+        points at once (:meth:`_nearest_actions_batch`); a point asked twice is searched once."""
+        kk = min(k, self._n)
+        uniq, inv = np.unique(np.asarray(points, dtype=np.int64), return_inverse=True)
+        if k == self._k:
+            kidx = self._kidx[uniq, :kk]
+        else:
+            kidx = self._hoods_batch(uniq, kk)
+        return kidx[inv.reshape(-1)]
+
+    def _hoods_batch(self, pts: IntArray, kk: int) -> IntArray:
+        """:meth:`_hood` for distinct points ``pts``: the cached answers, extended in the kd-tree
+        tier by the rows added since they were cached (one batched search for all points)."""
+        n = self._n
+        if self._aindex is None or kk < 1 or (self._hood_k == 0 and kk == n):
+            return self._nearest_actions_batch(self._a[pts], kk)[1]  # scan: no cache gain
+        if self._hood_k == 0:
+            self._hood(int(pts[0]), kk)  # sets the cache up, as one query would
+        if kk != self._hood_k:
+            return self._nearest_actions_batch(self._a[pts], kk)[1]
+        at = self._hood_at[pts]
+        out = np.empty((pts.shape[0], kk), dtype=np.int64)
+        done = at >= n
+        out[done] = self._hood_idx[pts[done]]
+        rows = np.flatnonzero(~done)
+        if rows.size:
+            p = pts[rows]
+            since = np.maximum(at[rows], 0)
+            d2k, ixk = self._nearest_actions_batch(
+                self._a[p], kk, since, (self._hood_d2[p], self._hood_idx[p])
+            )
+            self._hood_d2[p], self._hood_idx[p], self._hood_at[p] = d2k, ixk, n
+            out[rows] = ixk
+        return out
+
+    def _nearest_actions_batch(
+        self,
+        x: FloatArray,
+        kk: int,
+        since: IntArray | None = None,
+        known: tuple[FloatArray, IntArray] | None = None,
+    ) -> tuple[FloatArray, IntArray]:
+        """:meth:`_nearest_action_sq` for the rows of ``x`` ``(Q, n_a)``, ``1 <= kk <= n``: the
+        same exact answers (canonical distances, ties by index), with one kd-tree query per
+        tier, or one float32 matrix product, for all rows instead of one per row.
+
+        ``since`` ``(Q,)`` and ``known`` (kd-tree tier only): row ``r``'s exact ``kk`` nearest
+        among the first ``since[r]`` actions (ignored where ``since[r] == 0``); then only the
+        trees holding rows at or after ``since[r]`` are asked for it."""
+        n, nq = self._n, x.shape[0]
+        xx = action_sq_distances(x, 0.0)
+        t = self._aindex
+        if n <= _SCAN_EXACT_MAX or not np.all(xx <= _MAX_NORM2):
+            return _smallest(action_sq_distances(self._a[None, :n], x[:, None]), None, kk)
+        if t is None:  # the float32 scan for all rows: one matrix product
+            band = 2.0 * (self._n_a + 5) * _EPS32 * (np.sqrt(xx) + self._max_norm) ** 2 * 1.01
+            band += 1e-30
+            v = np.ones((nq, self._n_a + 2), dtype=np.float32)
+            v[:, : self._n_a] = -2.0 * x
+            v[:, self._n_a + 1] = xx - band
+            g = v @ self._mt[:, :n]
+            d2k = np.empty((nq, kk))
+            ixk = np.empty((nq, kk), dtype=np.int64)
+            for r in range(nq):  # the candidates of each row, as _action_candidates decides
+                gr = g[r]
+                cand = np.flatnonzero(gr <= self._scan_threshold(gr, kk, float(band[r])))
+                if cand.shape[0] > 4 * kk:
+                    cand = cand[gr[cand] <= self._scan_threshold(gr[cand], kk, float(band[r]))]
+                d2 = action_sq_distances(self._a[cand], x[r])
+                order = np.lexsort((cand, d2))[:kk]
+                d2k[r], ixk[r] = d2[order], cand[order]
+            return d2k, ixk
+        # the kd-tree tiers [0, tree_end) and, for this batch, a tree over the buffer
+        # [tree_end, n) (built once for all rows instead of scanning it per row); answers
+        # re-scored canonically and, where a tree's farthest answer does not bound the kk-th
+        # (near-ties, copies), asked again for more (see _Tiers)
+        trees = list(t.trees)
+        if n > t.tree_end:
+            trees.append((t.tree_end, n, _tree(self._a[t.tree_end : n])))
+        start_at = np.zeros(nq, dtype=np.int64) if since is None else since
+        if known is None:
+            kd2, kix = np.full((nq, kk), np.inf), np.full((nq, kk), _NO_INDEX, dtype=np.int64)
+        else:  # rows without a known answer (since 0) get nothing from it
+            fresh = (start_at == 0)[:, None]
+            kd2 = np.where(fresh, np.inf, known[0])
+            kix = np.where(fresh, _NO_INDEX, known[1])
+        d2k = np.empty((nq, kk))
+        ixk = np.empty((nq, kk), dtype=np.int64)
+        rows, extra = np.arange(nq), 1
+        while rows.size:
+            xr, sr = x[rows], start_at[rows]
+            last = np.full(rows.size, np.inf)
+            parts_d2, parts_ix = [kd2[rows]], [kix[rows]]
+            for start, end, tree in trees:
+                ask = np.flatnonzero(sr < end)  # rows with stored actions in this tree to see
+                if ask.size == 0:
+                    continue
+                m = min(kk + extra, end - start)
+                dist, loc = tree.query(xr[ask], k=m)
+                loc = np.asarray(loc, dtype=np.int64).reshape(ask.size, m) + start
+                if m < end - start:
+                    last[ask] = np.minimum(last[ask], np.asarray(dist).reshape(ask.size, m)[:, -1])
+                d2 = np.full((rows.size, m), np.inf)
+                ix = np.full((rows.size, m), _NO_INDEX, dtype=np.int64)
+                seen = loc >= sr[ask, None]  # rows before ``since`` are in the known answer
+                d2[ask] = np.where(seen, action_sq_distances(self._a[loc], xr[ask, None]), np.inf)
+                ix[ask] = np.where(seen, loc, _NO_INDEX)
+                parts_d2.append(d2)
+                parts_ix.append(ix)
+            d2r, ixr = _smallest(np.concatenate(parts_d2, 1), np.concatenate(parts_ix, 1), kk)
+            fin = ~(last < np.inf) | (d2r[:, -1] < last * last * (1.0 - t._REL))
+            d2k[rows[fin]], ixk[rows[fin]] = d2r[fin], ixr[fin]
+            rows, extra = rows[~fin], max(2 * extra, 8)
+        return d2k, ixk
 
     def _neighbourhoods(self, p: NDArray[np.integer[Any]], k: int) -> tuple[IntArray, FloatArray]:
         """:meth:`action_neighbourhoods` for valid indices ``p``."""

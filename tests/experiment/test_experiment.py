@@ -73,6 +73,7 @@ class Interrupt(Exception):
         ("sagg-riac", PAPER_LOW_LEVEL),
         ("sagg-riac", {"inverse": {"kind": "nearest"}}),
         ("sagg-riac", {"inverse": {"kind": "reliability"}}),
+        ("sagg-riac", {"goals_per_ask": 50}),
         ("goal-random", {}),
         ("random", {}),
     ],
@@ -97,14 +98,9 @@ def test_resume_equals_uninterrupted(tmp_path: Path, learner: str, params: dict[
     assert not (tmp_path / "cut" / "checkpoint.npz").exists()
 
 
-def _forget(inputs: dict[str, Any], key: str) -> None:
-    del inputs["config"]["learner_params"][key]
-
-
-def test_resume_refuses_a_run_recorded_before_a_parameter_existed(tmp_path: Path) -> None:
-    """A parameter missing from the run's records (added to sgim later) is refused whatever its
-    value (its default need not be what that sgim did), with a message that says why."""
-    cfg = RunConfig.from_dict(SMALL)
+def _cut_without(tmp_path: Path, cfg: RunConfig, key: str) -> Path:
+    """A run interrupted at movement 300 whose ``config.json`` does not record
+    ``learner_params.<key>``, as if written before that parameter existed."""
 
     def stop(done: int, total: int, ev: object) -> None:
         if done >= 300:
@@ -114,10 +110,31 @@ def test_resume_refuses_a_run_recorded_before_a_parameter_existed(tmp_path: Path
         run(cfg, tmp_path / "cut", progress=stop)
     cut = tmp_path / "cut"
     record = json.loads((cut / "config.json").read_text())
-    _forget(record["inputs"], "low_level")  # as if written before `low_level` existed
+    del record["inputs"]["config"]["learner_params"][key]
     atomic_write_json(cut / "config.json", record)
+    return cut
+
+
+def test_resume_refuses_a_run_recorded_before_a_parameter_existed(tmp_path: Path) -> None:
+    """A parameter missing from the run's records (added to sgim later) is refused whatever its
+    value (its default need not be what that sgim did), with a message that says why."""
+    cfg = RunConfig.from_dict(SMALL)
+    cut = _cut_without(tmp_path, cfg, "low_level")
     with pytest.raises(ConfigError, match="^learner_params.low_level: .* without this parameter"):
         run(cfg, cut, resume=True)
+
+
+def test_a_run_recorded_before_a_compatible_parameter_resumes(tmp_path: Path) -> None:
+    """``goals_per_ask`` was added with a default (1) that does what sgim did before it
+    (``COMPATIBLE_ADDITIONS``): a record without it resumes at 1, and refuses any other value."""
+    cfg = RunConfig.from_dict(SMALL)
+    whole = _run(tmp_path, "whole")
+    cut = _cut_without(tmp_path, cfg, "goals_per_ask")
+    other = RunConfig.from_dict({**SMALL, "learner_params": {"goals_per_ask": 2}})
+    with pytest.raises(ConfigError, match="^learner_params.goals_per_ask: .* without this"):
+        run(other, cut, resume=True)
+    run(cfg, cut, resume=True)
+    assert (cut / "trace.npz").read_bytes() == (whole / "trace.npz").read_bytes()
 
 
 def test_resume_refuses_a_different_config(tmp_path: Path) -> None:
@@ -169,6 +186,10 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
         (["--learner", "nope"], "learner: unknown learner 'nope'"),
         (["--movements", "-5"], "movements: must be >= 0, got -5"),
         (["--set", "learner_params.eps_sim=3"], "eps_sim must be in [-1, 0], got 3.0"),
+        (
+            ["--learner", "sgim-d", "--set", "learner_params.goals_per_ask=4"],
+            "goals_per_ask must be 1 for sgim-d (its episodes choose one goal at a time), got 4",
+        ),
         (["--set", "env_params.joints=0"], "joints must be a positive integer, got 0"),
         (["--set", "env_params.noise=abc"], "env_params.noise: expected a number, got 'abc'"),
         (

@@ -1,4 +1,5 @@
-"""SAGG-RIAC on its own: one goal per ask, parameter validation, exact resume from state()."""
+"""SAGG-RIAC on its own: one goal per ask (or a batch of them), parameter validation, exact
+resume from state()."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ from sgim.config import ConfigError
 from sgim.envs.base import Outcomes
 from sgim.learners import LearnerContext, SaggRiac, make_learner
 from sgim.spaces import Box, FloatArray
-from sgim.types import GOAL_RANDOM, SAGG_RIAC
+from sgim.types import GOAL_RANDOM, SAGG_RIAC, SGIM_ACTS, SGIM_D, Strategy
 
 MOTOR = Box([-1.0, -1.0, -1.0], [1.0, 1.0, 1.0])
 TASK = Box([-2.0, -2.0], [2.0, 2.0])
@@ -46,9 +47,57 @@ def test_one_goal_in_the_task_space_per_ask() -> None:
     assert len(learner.memory) == 30
 
 
+@pytest.mark.parametrize("name", [SAGG_RIAC, GOAL_RANDOM])
+@pytest.mark.parametrize("low_level", ["local", "paper"])
+def test_a_batch_of_goals_per_ask(name: str, low_level: str) -> None:
+    """``goals_per_ask = B``: up to ``min(B, n_max)`` goals per ask, each in the task space with
+    an action in the motor box, made by the low level's rule; the tree sees every goal."""
+    learner = _learner(seed=2, name=name, goals_per_ask=20, low_level=low_level)
+    sizes = []
+    for n_max in [50] * 40 + [7, 1]:
+        p = learner.ask(n_max)
+        sizes.append(len(p))
+        assert np.all(TASK.contains(p.goals)) and np.all(MOTOR.contains(p.actions))
+        learner.tell(p, _outcomes(p.actions))
+    assert sizes[:40] == [20] * 40 and sizes[40:] == [7, 1]
+    assert len(learner.memory) == 808
+    if name == SAGG_RIAC:
+        assert learner.interest.n_goals == 808 and len(learner.interest.leaves()) > 5
+    p = learner.ask(50)
+    made = set(p.strategy.tolist())
+    aimed = Strategy.LOCAL if low_level == "local" else Strategy.EXPLOIT
+    assert made <= {Strategy.EXPLORE, aimed} and aimed in made
+    if low_level == "local":  # p_random = 0.1 of uniform actions: 2 of 20 expected
+        assert 0 < int(np.sum(p.strategy == Strategy.EXPLORE)) < 10
+
+
+def test_a_batch_of_goals_learns_like_one_goal_per_ask() -> None:
+    """On this linear map, 2000 movements with 50 goals per ask end within 20 % of one goal per
+    ask (mean distance to 200 fixed goals, 3 seeds each)."""
+    goals = np.random.default_rng(9).uniform(-1.2, 1.2, (200, 2))
+
+    def error(batch: int, seed: int) -> float:
+        learner = _learner(seed=seed, goals_per_ask=batch)
+        for _ in range(2000 // batch):
+            p = learner.ask(50)
+            learner.tell(p, _outcomes(p.actions))
+        reached = _outcomes(learner.infer(goals)).outcomes
+        return float(np.mean(np.linalg.norm(reached - goals, axis=1)))
+
+    one = np.mean([error(1, s) for s in range(3)])
+    fifty = np.mean([error(50, s) for s in range(3)])
+    assert fifty < 1.2 * one and one < 0.05
+
+
 @pytest.mark.parametrize(
     ("name", "params"),
-    [(SAGG_RIAC, {}), (GOAL_RANDOM, {}), (SAGG_RIAC, {"inverse": {"kind": "gp"}})],
+    [
+        (SAGG_RIAC, {}),
+        (GOAL_RANDOM, {}),
+        (SAGG_RIAC, {"inverse": {"kind": "gp"}}),
+        (SAGG_RIAC, {"goals_per_ask": 16}),
+        (GOAL_RANDOM, {"goals_per_ask": 16}),
+    ],
 )
 def test_state_round_trip_resumes_exactly(name: str, params: dict[str, object]) -> None:
     a = _learner(seed=5, name=name, **params)
@@ -56,7 +105,7 @@ def test_state_round_trip_resumes_exactly(name: str, params: dict[str, object]) 
     b = _learner(seed=123, name=name, **params)
     b.load_state(a.state())
     for _ in range(20):
-        pa, pb = a.ask(), b.ask()
+        pa, pb = a.ask(50), b.ask(50)
         np.testing.assert_array_equal(pa.actions, pb.actions)
         np.testing.assert_array_equal(pa.goals, pb.goals)
         np.testing.assert_array_equal(
@@ -74,11 +123,21 @@ def test_state_round_trip_resumes_exactly(name: str, params: dict[str, object]) 
         ({"low_level": "greedy"}, "low_level"),
         ({"explore_scale": -1.0}, "explore_scale"),
         ({"explore_scal": 1.0}, "explore_scal"),
+        ({"goals_per_ask": 0}, "goals_per_ask"),
+        ({"goals_per_ask": 2.5}, "goals_per_ask"),
+        ({"goals_per_ask": True}, "goals_per_ask"),
     ],
 )
 def test_bad_params_name_the_field(params: dict[str, object], field: str) -> None:
     with pytest.raises(ConfigError, match=field):
         _learner(**params)
+
+
+@pytest.mark.parametrize("name", [SGIM_D, SGIM_ACTS])
+def test_learners_built_a_goal_at_a_time_refuse_a_batch_of_goals(name: str) -> None:
+    ctx = LearnerContext(MOTOR, TASK, REST, np.random.default_rng(0))
+    with pytest.raises(ConfigError, match=f"goals_per_ask must be 1 for {name}"):
+        make_learner(name, ctx, {"goals_per_ask": 4})
 
 
 def test_good_params() -> None:

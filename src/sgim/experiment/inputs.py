@@ -51,11 +51,18 @@ def run_inputs(setup: Setup) -> dict[str, Any]:
     return {"config": json_value(d), "files": files, "sgim": __version__}
 
 
+#: parameters added to sgim whose value here does exactly what the sgim before them did (checked
+#: by a bit-identity test when added): a record without one of them is equal to a configuration
+#: with that value, so runs recorded before the parameter existed resume and are skipped
+COMPATIBLE_ADDITIONS: dict[str, Any] = {"learner_params.goals_per_ask": 1}
+
+
 def check_inputs(stored: Any, current: dict[str, Any], where: str) -> None:
     """Refuse to continue a run whose recorded inputs differ from ``current``, naming the input.
 
     A parameter absent from the record was added to sgim after the run started: refused too
-    (its default need not reproduce what that sgim did), with a message that says so."""
+    (its default need not reproduce what that sgim did), with a message that says so, unless
+    it has the value of :data:`COMPATIBLE_ADDITIONS`, which does."""
     if not isinstance(stored, dict):
         raise ConfigError(f"out: {where} has no valid record of its inputs")
     diff = _first_diff(stored.get("config"), current["config"], "")
@@ -105,5 +112,7 @@ def _first_diff(a: Any, b: Any, prefix: str) -> tuple[str, Any, Any] | None:
             diff = _first_diff(a.get(k, _ABSENT), b.get(k), f"{prefix}.{k}" if prefix else k)
             if diff is not None:
                 return diff
+        return None
+    if a is _ABSENT and prefix in COMPATIBLE_ADDITIONS and b == COMPATIBLE_ADDITIONS[prefix]:
         return None
     return None if a == b else (prefix or "config", a, b)

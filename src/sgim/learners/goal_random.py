@@ -8,6 +8,8 @@ what goal-directed exploration adds.
 
 from __future__ import annotations
 
+import numpy as np
+
 from sgim.envs.base import Outcomes
 from sgim.interest import GoalMode
 from sgim.learners.base import Proposal, attempt_competences, codes, remember
@@ -27,6 +29,10 @@ class GoalRandom(SaggRiac):
     name = GOAL_RANDOM
 
     def ask(self, n_max: int = 1) -> Proposal:
+        b = min(self.params.goals_per_ask, max(1, n_max))
+        if b > 1:
+            modes = np.full(b, int(GoalMode.RANDOM), dtype=np.int64)
+            return self._batch_proposal(self.task_space.sample(self.rng, b), modes)
         goal = self.task_space.sample(self.rng)
         action, strategy = self.reach(goal)
         return Proposal(

@@ -30,10 +30,18 @@ from sgim.learners.base import (
     rng_state,
     set_rng_state,
 )
-from sgim.lowlevel import LOW_LEVELS, LocalParams, LowLevelKind, exploration_probability, reach
+from sgim.lowlevel import (
+    LOW_LEVELS,
+    LocalParams,
+    LowLevelArgs,
+    LowLevelKind,
+    exploration_probability,
+    reach,
+    reach_many,
+)
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
-from sgim.types import SAGG_RIAC
+from sgim.types import SAGG_RIAC, IntArray
 
 
 @dataclass(frozen=True)
@@ -48,6 +56,11 @@ class SaggRiacParams:
     local: LocalParams = LocalParams()
     #: ``paper`` low level: factor on the exploration probability (algorithms §2 default 1)
     explore_scale: float = 1.0
+    #: goals drawn per ``ask`` (up to the run's ``batch``): ``1`` is the paper's one goal per
+    #: movement; ``B > 1`` draws ``B`` goals and their actions from the tree and the memory as
+    #: they are, so a goal does not see the outcomes of the goals drawn with it, for ``B`` times
+    #: fewer calls (docs/performance.md "Goals per ask")
+    goals_per_ask: int = 1
 
     def __post_init__(self) -> None:
         if self.low_level not in LOW_LEVELS:
@@ -57,6 +70,17 @@ class SaggRiacParams:
         check_eps_sim(self.eps_sim)
         if not self.explore_scale >= 0.0:
             raise ValueError(f"explore_scale must be >= 0, got {self.explore_scale}")
+        if isinstance(self.goals_per_ask, bool) or not self.goals_per_ask >= 1:
+            raise ValueError(f"goals_per_ask must be an integer >= 1, got {self.goals_per_ask!r}")
+
+
+def one_goal_per_ask(goals_per_ask: int, learner: str) -> None:
+    """Refuse ``goals_per_ask > 1`` for a learner whose episodes are built a goal at a time."""
+    if goals_per_ask != 1:
+        raise ValueError(
+            f"goals_per_ask must be 1 for {learner} (its episodes choose one goal at a time), "
+            f"got {goals_per_ask!r}"
+        )
 
 
 class SaggRiac:
@@ -89,11 +113,16 @@ class SaggRiac:
 
     def reach(self, goal: FloatArray) -> tuple[FloatArray, Strategy]:
         """The low level (``sgim.lowlevel``, algorithms §2): one action aimed at ``goal``."""
+        return reach(self.params.low_level, goal=goal, **self._low_level_args())
+
+    def reach_many(self, goals: FloatArray) -> tuple[FloatArray, IntArray]:
+        """The low level for a batch of goals ``(B, n_y)`` (``sgim.lowlevel.reach_many``)."""
+        return reach_many(self.params.low_level, goals=goals, **self._low_level_args())
+
+    def _low_level_args(self) -> LowLevelArgs:
         p = self.params
-        return reach(
-            p.low_level,
+        return LowLevelArgs(
             memory=self.memory,
-            goal=goal,
             inverse=p.inverse,
             motor_space=self.motor_space,
             rest_outcome=self.rest_outcome,
@@ -103,6 +132,10 @@ class SaggRiac:
         )
 
     def ask(self, n_max: int = 1) -> Proposal:
+        b = min(self.params.goals_per_ask, max(1, n_max))
+        if b > 1:
+            goals, modes = self.interest.sample_many(self.rng, b)
+            return self._batch_proposal(goals, modes)
         goal, mode = self.interest.sample(self.rng)
         action, strategy = self.reach(goal)
         return Proposal(
@@ -112,10 +145,23 @@ class SaggRiac:
             goal_mode=codes(mode, 1),
         )
 
+    def _batch_proposal(self, goals: FloatArray, modes: IntArray) -> Proposal:
+        actions, strategies = self.reach_many(goals)
+        return Proposal(
+            actions=actions,
+            goals=goals,
+            strategy=strategies.astype(np.int8),
+            goal_mode=modes.astype(np.int8),
+        )
+
     def tell(self, proposal: Proposal, outcomes: Outcomes) -> FloatArray:
         y = outcomes.outcomes
         remember(self.memory, proposal.actions, outcomes)
         gamma = attempt_competences(proposal.goals, y, self.rest_outcome, self.params.eps_sim)
+        if len(gamma) > 1:  # a batch (goals_per_ask > 1, or SGIM-D's imitations)
+            keep = ~np.isnan(gamma)
+            self.interest.update_many(proposal.goals[keep], gamma[keep])
+            return gamma
         for g, c in zip(proposal.goals, gamma, strict=True):
             if not np.isnan(c):
                 self.interest.update(g, float(c))
@@ -174,4 +220,5 @@ __all__ = [
     "GoalMode",
     "SaggRiac",
     "SaggRiacParams",
+    "one_goal_per_ask",
 ]

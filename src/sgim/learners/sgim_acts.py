@@ -76,7 +76,7 @@ from sgim.learners.base import (
     Teacher,
     codes,
 )
-from sgim.learners.sagg_riac import BuiltOnSaggRiac, SaggRiac, SaggRiacParams
+from sgim.learners.sagg_riac import BuiltOnSaggRiac, SaggRiac, SaggRiacParams, one_goal_per_ask
 from sgim.learners.sgim_d import imitation_variations
 from sgim.spaces import Box, FloatArray
 from sgim.types import SGIM_ACTS
@@ -145,6 +145,7 @@ class SgimActsParams(SaggRiacParams):
             raise ValueError(f"window must be >= 1, got {self.window}")
         if not self.movement_cost > 0:
             raise ValueError(f"movement_cost must be > 0, got {self.movement_cost}")
+        one_goal_per_ask(self.goals_per_ask, "sgim-acts")
 
 
 def strategy_interest(deltas: FloatArray, costs: FloatArray, window: int) -> float:

@@ -55,7 +55,7 @@ from sgim.learners.base import (
     rng_state,
     set_rng_state,
 )
-from sgim.learners.sagg_riac import BuiltOnSaggRiac, SaggRiac, SaggRiacParams
+from sgim.learners.sagg_riac import BuiltOnSaggRiac, SaggRiac, SaggRiacParams, one_goal_per_ask
 from sgim.memory import Memory
 from sgim.spaces import Box, FloatArray
 from sgim.types import DEMOS_ONLY, SGIM_D
@@ -93,6 +93,7 @@ class SgimDParams(SaggRiacParams):
     def __post_init__(self) -> None:
         super().__post_init__()
         _check_imitation(self.imitations, self.epsilon)
+        one_goal_per_ask(self.goals_per_ask, "sgim-d")
 
 
 @dataclass(frozen=True)
