@@ -11,7 +11,11 @@ timed in the same run so that their ratios are meaningful on a loaded machine:
   on insert (the design before issue 12: one float32 scan over all actions per insert);
 - ``paper``: the paper's low level and reliability-weighted model (``PAPER_LOW_LEVEL``);
 - ``rod-gp``: the default low level with the inverse model the fishing rod gives its goal
-  learners (``FishingRod.inverse_defaults``: the ``gp`` at width 0.5, noise 0.04).
+  learners (``FishingRod.inverse_defaults``: the ``gp`` at width 0.5, noise 0.04);
+- ``50-goals``: the default learner drawing 50 goals per ask (``goals_per_ask = 50``, the run's
+  ``batch``): one stacked inverse-model pass and one neighbour search per batch.
+
+Every variant is asked for up to 50 movements per ask, as a run asks (``RunConfig.batch``).
 
 Random actions are the worst case for any index (nothing clusters). Run:
 
@@ -46,11 +50,14 @@ from sgim.learners.sagg_riac import PAPER_LOW_LEVEL, SaggRiacParams  # noqa: E40
 from sgim.memory import Memory  # noqa: E402
 
 SIZES = (1_000, 10_000, 100_000)
-VARIANTS = ("default", "kept-lists", "paper", "rod-gp")
+VARIANTS = ("default", "kept-lists", "paper", "rod-gp", "50-goals")
+#: movements a run lets a learner propose per ask (``RunConfig.batch``)
+BATCH = 50
 #: ``learner_params`` of each variant (``kept-lists`` changes the memory, below)
 VARIANT_PARAMS: dict[str, dict[str, Any]] = {
     "paper": PAPER_LOW_LEVEL,
     "rod-gp": {"inverse": dict(FishingRod.inverse_defaults)},
+    "50-goals": {"goals_per_ask": BATCH},
 }
 
 
@@ -83,10 +90,11 @@ def time_learner(joints: int, size: int, moves: int, seed: int, variant: str) ->
     rng = np.random.default_rng(seed)
     learner, env = make_learner(joints, variant, seed)
     prefill(learner, env, size, rng)
-    spent = 0.0
-    for _ in range(moves):
+    spent, done = 0.0, 0
+    while done < moves:
         t0 = time.perf_counter()
-        proposal = learner.ask()
+        proposal = learner.ask(min(BATCH, moves - done))
+        done += len(proposal)
         t1 = time.perf_counter()
         result = env.execute(proposal.actions, rng)
         t2 = time.perf_counter()

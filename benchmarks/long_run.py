@@ -13,6 +13,10 @@ the first is stopped right after the last checkpoint before the end, the second 
 
     python benchmarks/long_run.py --movements 1000000 --eval-every 100000
     python benchmarks/long_run.py --movements 200000 --eval-every 100000   # shorter
+    python benchmarks/long_run.py --goals-per-ask 50 --out benchmarks/results/long_run_50.json
+
+``--goals-per-ask B`` gives SAGG-RIAC ``learner_params.goals_per_ask = B`` (``B`` goals drawn
+per ask, up to the run's ``batch`` of 50).
 """
 
 from __future__ import annotations
@@ -40,8 +44,13 @@ class _Stop(Exception):
     """Raised by the progress callback to end the first session after a checkpoint."""
 
 
-def long_run(env: str, movements: int, eval_every: int, seed: int, out: Path) -> dict[str, Any]:
-    config = RunConfig(env=env, movements=movements, eval_every=eval_every, seed=seed)
+def long_run(
+    env: str, movements: int, eval_every: int, seed: int, out: Path, goals_per_ask: int = 1
+) -> dict[str, Any]:
+    params = {} if goals_per_ask == 1 else {"goals_per_ask": goals_per_ask}
+    config = RunConfig(
+        env=env, movements=movements, eval_every=eval_every, seed=seed, learner_params=params
+    )
     stop_at = (movements - 1) // eval_every * eval_every  # the last checkpoint before the end
     load_before = os.getloadavg()[0]
     c0 = time.process_time()
@@ -67,6 +76,7 @@ def long_run(env: str, movements: int, eval_every: int, seed: int, out: Path) ->
     second = time.perf_counter() - t1
     return {
         "env": env,
+        "goals_per_ask": goals_per_ask,
         "movements": movements,
         "eval_every": eval_every,
         "resumed_at": stop_at,
@@ -90,14 +100,24 @@ def main() -> None:
     parser.add_argument("--movements", type=int, default=1_000_000)
     parser.add_argument("--eval-every", type=int, default=100_000)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--goals-per-ask", type=int, default=1)
     parser.add_argument("--out", type=Path, default=RESULTS)
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
-        r = long_run(args.env, args.movements, args.eval_every, args.seed, Path(tmp) / "run")
+        r = long_run(
+            args.env,
+            args.movements,
+            args.eval_every,
+            args.seed,
+            Path(tmp) / "run",
+            args.goals_per_ask,
+        )
     t = r["timing_s"]
     r["command"] = (
         f"python benchmarks/long_run.py --env {args.env} --movements {args.movements} "
         f"--eval-every {args.eval_every} --seed {args.seed}"
+        + (f" --goals-per-ask {args.goals_per_ask}" if args.goals_per_ask != 1 else "")
+        + (f" --out {args.out}" if args.out != RESULTS else "")
     )
     r["machine"] = {"python": platform.python_version(), "cores": os.cpu_count()}
     n = args.movements

@@ -48,6 +48,8 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
     "sagg-riac local + nearest": ("sagg-riac", {"inverse": {"kind": "nearest"}}),
     "sagg-riac local + reliability": ("sagg-riac", {"inverse": {"kind": "reliability"}}),
     "sagg-riac local + gp": ("sagg-riac", {"inverse": {"kind": "gp"}}),
+    "sagg-riac 10 goals per ask": ("sagg-riac", {"goals_per_ask": 10}),
+    "sagg-riac 50 goals per ask": ("sagg-riac", {"goals_per_ask": 50}),
     "sagg-riac local + gp linear mean": (
         "sagg-riac",
         {"inverse": {"kind": "gp", "gp_mean": "linear"}},
