@@ -257,6 +257,7 @@ def test_requests_on_rare_concentrate_on_the_specialist_of_the_rare_region() -> 
         (300, {}),
         (450, {}),
         (450, {"choice": "region", "window_of": "region", "progress_at": "shown"}),
+        (450, {"teacher_choice": "answers"}),
     ],
 )
 def test_same_seed_same_run_and_resume_is_byte_identical(
@@ -301,7 +302,7 @@ def test_state_version_is_checked() -> None:
     learner = _acts()
     state = learner.state()
     state["version"] = 99
-    with pytest.raises(ValueError, match="state version must be 1 or 2"):
+    with pytest.raises(ValueError, match="state version must be 1, 2 or 3"):
         learner.load_state(state)
 
 
@@ -315,6 +316,26 @@ def test_a_version_1_state_loads_with_the_goal_as_probe() -> None:
     other = _acts()
     other.load_state(state)
     np.testing.assert_array_equal(other.cur_probe, learner.cur_goal)
+
+
+def test_a_version_2_state_loads_with_nothing_shown() -> None:
+    """Before ``teacher_choice`` (version 2) no shown outcomes were kept: none is then known, and
+    the learner goes on as the default does (which never reads them)."""
+    learner = _acts(cost=1.0)
+    _drive(learner, 300)
+    assert len(learner.shown_teacher) > 0
+    state = learner.state()
+    state["version"] = 2
+    del state["shown_outcome"], state["shown_teacher"]
+    other = _acts(cost=1.0)
+    other.load_state(state)
+    assert other.shown_outcome.shape == (0, 2) and other.shown_teacher.shape == (0,)
+    for _ in range(40):
+        pa, pb = learner.ask(50), other.ask(50)
+        np.testing.assert_array_equal(pa.actions, pb.actions)
+        out = make_env("rare").execute(pa.actions, np.random.default_rng(0))
+        learner.tell(pa, out)
+        other.tell(pb, out)
 
 
 def test_region_window_uses_the_regions_last_episodes() -> None:
@@ -384,6 +405,45 @@ def test_zero_interest_never_chooses_a_teacher_that_refused() -> None:
     picks = np.bincount([learner._choose()[0] for _ in range(3000)], minlength=6) / 3000
     assert picks[1] == picks[2] == 0.0
     np.testing.assert_allclose(picks[[0, 3, 4, 5]], 0.25, atol=0.035)
+
+
+def test_answers_choose_the_teacher_whose_shown_outcomes_are_nearest_the_goal() -> None:
+    """``teacher_choice = answers``: of the teachers offering the chosen kind, the one whose
+    shown outcomes come nearest to the goal; one not heard yet first; refused ones never."""
+    learner = _acts(teacher_choice="answers")
+    # strategies: 0 autonomous, 1 mimicry A, 2 emulation A, 3 mimicry B, 4 emulation B,
+    # 5 emulation C
+    learner.shown_outcome = np.array([[0.0, 0.0], [0.2, 0.0], [0.8, 0.0], [0.1, 0.05]])
+    learner.shown_teacher = np.array([0, 0, 1, 2])
+    g = np.array([0.1, 0.0])
+    assert learner.answering_teacher(3, g) == 1  # mimicry: A (0.1 away) over B (0.7)
+    assert learner.answering_teacher(4, np.array([0.1, 0.05])) == 5  # emulation: C shows it
+    assert learner.answering_teacher(2, np.array([0.75, 0.0])) == 4  # emulation near B's
+    assert learner.answering_teacher(0, g) == 0
+    learner.refused[2] = True  # C out of budget
+    assert learner.answering_teacher(4, np.array([0.1, 0.05])) == 2
+    learner.shown_teacher = np.array([0, 0, 0, 0])  # B has shown nothing yet: asked first
+    assert learner.answering_teacher(1, g) == 3
+
+
+def test_answers_replace_the_teacher_not_the_kind_or_the_goal() -> None:
+    """With ``answers`` each choice is the default's (same draws: same goals, same kinds) with
+    its teacher replaced by the answering one, in the random share too."""
+    a = _acts(teacher_choice="answers", interest={"mode_probabilities": [0.5, 0.5, 0.0]})
+    b = _acts(interest={"mode_probabilities": [0.5, 0.5, 0.0]})
+    for learner in (a, b):
+        learner.shown_outcome = np.array([[-0.5, 0.0], [0.5, 0.0], [0.0, 0.9]])
+        learner.shown_teacher = np.array([0, 1, 2])
+        for st in range(6):
+            learner.record_episode(np.array([0.5, 0.0]), st, 0.0, 10.0)
+    modes = set()
+    for _ in range(400):
+        (sa, ga, ma), (sb, gb, mb) = a._choose(), b._choose()
+        np.testing.assert_array_equal(ga, gb)
+        assert ma == mb and a.strategies[sa][0] == b.strategies[sb][0]
+        assert sa == a.answering_teacher(sb, gb)
+        modes.add(int(ma))
+    assert modes == {int(GoalMode.INTEREST), int(GoalMode.RANDOM)}
 
 
 def test_shown_progress_is_measured_at_the_demonstrated_outcome() -> None:

@@ -92,7 +92,7 @@ __all__ = [
     "strategy_interest",
 ]
 
-STATE_VERSION = 2
+STATE_VERSION = 3
 
 
 class Kind(IntEnum):
@@ -134,6 +134,11 @@ class SgimActsParams(SaggRiacParams):
     #: the goal by SAGG-RIAC's interest model and then the strategy by ``I(s, R(g))``,
     #: autonomous where no strategy has interest there (``region``)
     choice: Literal["joint", "region"] = "joint"
+    #: whom to ask once a social strategy is chosen (by interest or at random): its own
+    #: teacher (``interest``), or, among the teachers offering its kind, the one whose shown
+    #: outcomes come nearest to the goal (``answers``: ``argmin_j min_{y in S_j} D(g, y)``,
+    #: ``S_j`` the outcomes teacher ``j`` has shown; a teacher not yet heard first)
+    teacher_choice: Literal["interest", "answers"] = "interest"
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -229,6 +234,9 @@ class SgimActs(BuiltOnSaggRiac):
         self.ep_cost = np.zeros(0)
         self.refused = np.zeros(len(self.teachers), dtype=bool)
         self.refusals = 0
+        #: every outcome shown so far, and by which teacher (``teacher_choice = "answers"``)
+        self.shown_outcome = np.zeros((0, n_y))
+        self.shown_teacher = np.zeros(0, dtype=np.int64)
         self._reset_episode()
         self._leaf_low = np.zeros((0, n_y))
         self._leaf_high = np.zeros((0, n_y))
@@ -360,7 +368,31 @@ class SgimActs(BuiltOnSaggRiac):
                 return choose_pair(here, self.rng)[0]
         return choose_pair(self.random_weights(), self.rng)[0]
 
+    def answering_teacher(self, s: int, goal: FloatArray) -> int:
+        """The strategy of ``s``'s kind whose teacher's shown outcomes come nearest to ``goal``
+        (``teacher_choice = "answers"``): ``argmin_j min_{y in S_j} D(goal, y)`` over the
+        available teachers offering that kind, a teacher with nothing shown yet first, ties by
+        table order. Autonomous: ``s`` itself."""
+        kind, _ = self.strategies[s]
+        if kind == Kind.AUTONOMOUS:
+            return s
+        best, best_gap = s, np.inf
+        for t, (k, j) in enumerate(self.strategies):
+            if k != kind or self.refused[j]:
+                continue
+            mine = self.shown_outcome[self.shown_teacher == j]
+            gap = -np.inf if len(mine) == 0 else float(np.min(np.sum((mine - goal) ** 2, 1)))
+            if gap < best_gap:
+                best, best_gap = t, gap
+        return best
+
     def _choose(self) -> tuple[int, FloatArray, GoalMode]:
+        s, goal, mode = self._choose_by_interest()
+        if self.params.teacher_choice == "answers":
+            s = self.answering_teacher(s, goal)
+        return s, goal, mode
+
+    def _choose_by_interest(self) -> tuple[int, FloatArray, GoalMode]:
         rng, space = self.rng, self.sagg.task_space
         interest = self.interests()
         if self.params.choice == "region":
@@ -411,6 +443,8 @@ class SgimActs(BuiltOnSaggRiac):
             request=goal.copy(),
         )
         self.undelivered.append(d)
+        self.shown_outcome = np.concatenate([self.shown_outcome, d.outcome[None, :]])
+        self.shown_teacher = np.concatenate([self.shown_teacher, [i]])
         k = self.params.imitations
         if kind == Kind.MIMICRY:
             assert d.action is not None
@@ -490,6 +524,8 @@ class SgimActs(BuiltOnSaggRiac):
             "ep_cost": self.ep_cost.copy(),
             "refused": self.refused.copy(),
             "refusals": self.refusals,
+            "shown_outcome": self.shown_outcome.copy(),
+            "shown_teacher": self.shown_teacher.copy(),
             "episode": {
                 "goal": self.cur_goal.tolist(),
                 "probe": self.cur_probe.tolist(),
@@ -518,9 +554,9 @@ class SgimActs(BuiltOnSaggRiac):
 
     def load_state(self, state: dict[str, Any]) -> None:
         version = state.get("version")
-        if version not in (1, STATE_VERSION):  # 1: before ``progress_at`` (the probe is the goal)
-            raise ValueError(
-                f"sgim-acts state version must be 1 or {STATE_VERSION}, got {version!r}"
+        if version not in (1, 2, STATE_VERSION):  # 1: before ``progress_at`` (probe = goal);
+            raise ValueError(  # 2: before the shown outcomes of ``teacher_choice``
+                f"sgim-acts state version must be 1, 2 or {STATE_VERSION}, got {version!r}"
             )
         self.sagg.load_state(state["sagg"])
         for i, t in enumerate(self.teachers):
@@ -532,6 +568,12 @@ class SgimActs(BuiltOnSaggRiac):
         self.ep_cost = np.asarray(state["ep_cost"], dtype=float).reshape(-1)
         self.refused = np.asarray(state["refused"], dtype=bool).reshape(len(self.teachers))
         self.refusals = int(state["refusals"])
+        # versions 1-2 (before ``teacher_choice``) kept no shown outcomes: none is then known
+        self.shown_outcome = np.asarray(state.get("shown_outcome", np.zeros((0, n_y))), dtype=float)
+        self.shown_outcome = self.shown_outcome.reshape(-1, n_y)
+        self.shown_teacher = np.asarray(
+            state.get("shown_teacher", np.zeros(0)), dtype=np.int64
+        ).reshape(-1)
         e = state["episode"]
         self.cur_goal = np.asarray(e["goal"], dtype=float)
         self.cur_probe = np.asarray(e["probe"] if version != 1 else e["goal"], dtype=float)
