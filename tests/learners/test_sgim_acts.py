@@ -426,24 +426,34 @@ def test_answers_choose_the_teacher_whose_shown_outcomes_are_nearest_the_goal() 
     assert learner.answering_teacher(1, g) == 3
 
 
-def test_answers_replace_the_teacher_not_the_kind_or_the_goal() -> None:
-    """With ``answers`` each choice is the default's (same draws: same goals, same kinds) with
-    its teacher replaced by the answering one, in the random share too."""
-    a = _acts(teacher_choice="answers", interest={"mode_probabilities": [0.5, 0.5, 0.0]})
-    b = _acts(interest={"mode_probabilities": [0.5, 0.5, 0.0]})
-    for learner in (a, b):
-        learner.shown_outcome = np.array([[-0.5, 0.0], [0.5, 0.0], [0.0, 0.9]])
-        learner.shown_teacher = np.array([0, 1, 2])
-        for st in range(6):
-            learner.record_episode(np.array([0.5, 0.0]), st, 0.0, 10.0)
-    modes = set()
-    for _ in range(400):
-        (sa, ga, ma), (sb, gb, mb) = a._choose(), b._choose()
-        np.testing.assert_array_equal(ga, gb)
-        assert ma == mb and a.strategies[sa][0] == b.strategies[sb][0]
-        assert sa == a.answering_teacher(sb, gb)
-        modes.add(int(ma))
+def test_answers_choose_a_kind_by_interest_and_its_teacher_by_answers() -> None:
+    """With ``answers`` the interest is per kind (episodes of all its teachers pooled, held by
+    the kind's first strategy); a choice draws a kind (random share: ``∝ 1/c̄``), then the
+    answering teacher; a refused teacher leaves its kind to the others."""
+    learner = _acts(teacher_choice="answers", interest={"mode_probabilities": [0.5, 0.5, 0.0]})
+    assert learner.kind_rep.tolist() == [0, 1, 2, 1, 2, 2]
+    learner.shown_outcome = np.array([[-0.5, 0.0], [0.5, 0.0], [0.0, 0.9]])
+    learner.shown_teacher = np.array([0, 1, 2])
+    g = np.array([0.5, 0.0])
+    for st, delta in enumerate([0.0, 0.0, 0.0, 0.3, 0.0, 0.0]):
+        learner.record_episode(g, st, delta, 10.0)
+    interest = learner.interests()
+    assert interest[1].max() > 0 and np.all(interest[[3, 4, 5]] == 0)  # mimicry B's, pooled
+    np.testing.assert_allclose(learner.random_weights(), [1 / 10, 1 / 30, 1 / 30, 0, 0, 0])
+    kinds, modes = [], set()
+    for _ in range(3000):
+        st, goal, mode = learner._choose()
+        kind = learner.strategies[st][0]
+        assert st == learner.answering_teacher(int(learner.kind_rep[st]), goal)
+        modes.add(int(mode))
+        if mode == GoalMode.RANDOM:
+            kinds.append(int(kind))
+    share = np.bincount(kinds, minlength=3) / len(kinds)
+    np.testing.assert_allclose(share, [0.6, 0.2, 0.2], atol=0.05)
     assert modes == {int(GoalMode.INTEREST), int(GoalMode.RANDOM)}
+    learner.refused[0] = True  # A: its kinds go on through B and C
+    assert learner._available().tolist() == [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]
+    assert learner.answering_teacher(1, np.array([-0.5, 0.0])) == 3
 
 
 def test_shown_progress_is_measured_at_the_demonstrated_outcome() -> None:

@@ -226,6 +226,15 @@ class SgimActs(BuiltOnSaggRiac):
             if t.gives_actions:
                 self.strategies.append((Kind.MIMICRY, i))
             self.strategies.append((Kind.EMULATION, i))
+        #: the first strategy of each strategy's kind: with ``teacher_choice = "answers"`` the
+        #: interest is that of the kind (episodes of all its teachers pooled), held by it
+        self.kind_rep = np.array(
+            [
+                next(t for t, (k, _) in enumerate(self.strategies) if k == kind)
+                for kind, _ in self.strategies
+            ],
+            dtype=np.int64,
+        )
         n_y = task_space.dim
         # episodes, in time order
         self.ep_goal = np.zeros((0, n_y))
@@ -284,10 +293,18 @@ class SgimActs(BuiltOnSaggRiac):
         w = self.params.window
         for leaf in np.unique(self.ep_leaf):
             self._own[:, int(leaf)] = self._leaf_interests(int(leaf))
+        keys = self._ep_keys()
         for st in range(n_s):
-            mine = self.ep_strategy == st
+            mine = keys == st
             self._overall[st] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
         return True
+
+    def _ep_keys(self) -> np.ndarray:
+        """Whose interest each episode counts for: its strategy, or its kind's representative
+        (``teacher_choice = "answers"``)."""
+        if self.params.teacher_choice == "answers":
+            return np.asarray(self.kind_rep[self.ep_strategy], dtype=np.int64)
+        return self.ep_strategy
 
     def _leaf_interests(self, leaf: int) -> FloatArray:
         """``I(s, R)`` of every strategy in leaf ``R`` (NaN: no episode in its window)."""
@@ -296,8 +313,9 @@ class SgimActs(BuiltOnSaggRiac):
         if self.params.window_of == "region":
             here = here[-w:]
         out = np.full(len(self.strategies), np.nan)
-        for st in np.unique(self.ep_strategy[here]):
-            mine = here[self.ep_strategy[here] == st]
+        keys = self._ep_keys()
+        for st in np.unique(keys[here]):
+            mine = here[keys[here] == st]
             out[int(st)] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
         return out
 
@@ -337,8 +355,9 @@ class SgimActs(BuiltOnSaggRiac):
         leaf = leaf_index(g, self._leaf_low, self._leaf_high, self.sagg.task_space)
         self.ep_leaf = np.concatenate([self.ep_leaf, leaf])
         w = self.params.window
-        mine = np.flatnonzero(self.ep_strategy == s)
-        self._overall[s] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
+        key = int(self._ep_keys()[-1])
+        mine = np.flatnonzero(self._ep_keys() == key)
+        self._overall[key] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
         self._own[:, leaf[0]] = self._leaf_interests(int(leaf[0]))
 
     def _competence_now(self, goal: FloatArray) -> float:
@@ -353,10 +372,17 @@ class SgimActs(BuiltOnSaggRiac):
 
     # ------------------------------------------------------------------ ask / tell
     def _available(self) -> FloatArray:
-        """1 for each strategy that can be used, 0 for those of a teacher that refused."""
-        return np.array(
+        """1 for each strategy that can be used, 0 for those of a teacher that refused; with
+        ``teacher_choice = "answers"`` a kind is chosen through its representative (available
+        while any teacher of the kind is), the other strategies not at all."""
+        ok = np.array(
             [0.0 if k != Kind.AUTONOMOUS and self.refused[i] else 1.0 for k, i in self.strategies]
         )
+        if self.params.teacher_choice != "answers":
+            return ok
+        rep = np.zeros_like(ok)
+        np.maximum.at(rep, self.kind_rep, ok)
+        return rep
 
     def _random_goal_strategy(self, goal: FloatArray, interest: FloatArray) -> int:
         """The strategy of a random goal: ``∝ 1/c̄(s)``, or ``∝ I(s, R(g))`` (``interest``)."""
