@@ -428,7 +428,7 @@ def test_batched_neighbourhoods_equal_brute_force(n_a: int, shrunk: bool) -> Non
             mem.add(A[i : i + 97], Y[i : i + 97])
             points = rng.integers(0, len(mem), 12)
             points[:3] = [7, 7, len(mem) - 1]
-            for k in (1, 10):
+            for k in (10, 1):  # 10 first: the cached k, so cached answers are extended
                 kidx = mem.neighbour_indices(points, k)
                 assert kidx.shape == (12, min(k, len(mem)))
                 for j, p in enumerate(points):

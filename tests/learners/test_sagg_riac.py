@@ -9,6 +9,7 @@ import pytest
 from sgim.config import ConfigError
 from sgim.envs.base import Outcomes
 from sgim.learners import LearnerContext, SaggRiac, make_learner
+from sgim.learners.sagg_riac import SaggRiacParams
 from sgim.spaces import Box, FloatArray
 from sgim.types import GOAL_RANDOM, SAGG_RIAC, SGIM_ACTS, SGIM_D, Strategy
 
@@ -144,3 +145,9 @@ def test_good_params() -> None:
     learner = _learner(eps_sim=0.0, low_level="paper", explore_scale=0.5)
     assert (learner.params.eps_sim, learner.params.low_level) == (0.0, "paper")
     assert learner.params.explore_scale == 0.5
+
+
+def test_goals_per_ask_must_be_an_integer_in_python_too() -> None:
+    for bad in (2.5, "abc", True, 0):
+        with pytest.raises(ValueError, match="goals_per_ask must be an integer >= 1"):
+            SaggRiacParams(goals_per_ask=bad)  # type: ignore[arg-type]

@@ -70,7 +70,11 @@ class SaggRiacParams:
         check_eps_sim(self.eps_sim)
         if not self.explore_scale >= 0.0:
             raise ValueError(f"explore_scale must be >= 0, got {self.explore_scale}")
-        if isinstance(self.goals_per_ask, bool) or not self.goals_per_ask >= 1:
+        if (
+            isinstance(self.goals_per_ask, bool)
+            or not isinstance(self.goals_per_ask, int | np.integer)
+            or self.goals_per_ask < 1
+        ):
             raise ValueError(f"goals_per_ask must be an integer >= 1, got {self.goals_per_ask!r}")
 
 
