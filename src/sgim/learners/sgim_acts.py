@@ -47,7 +47,11 @@ other; all zero: uniformly.
 Variants (parameters; docs/sgim_acts.md §2 and §4.3 measure them, with ``window_of``):
 ``choice = "region"`` draws the goal by SAGG-RIAC's interest model and then ``s ∝ I(s, R(g))``
 (autonomous where all are 0); ``progress_at = "shown"`` measures a social episode's ``Δ`` at the
-shown outcome ``y_d``, from the learner's own movements only.
+shown outcome ``y_d``, from the learner's own movements only; ``teacher_choice = "answers"``
+makes the interest one of the kind (``I(k, R)``: the episodes of every teacher of kind ``k``
+pooled, held by the kind's first strategy, ``kind_rep``) and asks, for the chosen kind and goal,
+the teacher whose shown outcomes ``S_j`` come nearest: ``argmin_j min_{y in S_j} D(g, y)``
+(``answering_teacher``; docs/sgim_acts.md §4.4).
 
 ``state()``/``load_state()`` (``STATE_VERSION``; a version-1 state loads with the goal as the
 probe) hold everything, so a run resumes exactly.
