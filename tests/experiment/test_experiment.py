@@ -276,6 +276,7 @@ def test_cli_run_show_and_toml(tmp_path: Path) -> None:
     assert record["learner_params"] == {"eps_sim": -0.1} and record["seed"] == 1
     shown = _cli("show", "r", cwd=tmp_path)
     assert shown.returncode == 0 and "mean_error" in shown.stdout and "complete" in shown.stdout
+    assert '{"eps_sim": -0.1}' in shown.stdout  # the parameters the run set
     again = _cli("run", "--out", "r", "--config", "c.toml", "--seed", "1", "--quiet", cwd=tmp_path)
     assert again.returncode == 2 and "already holds a run" in again.stderr
     assert _cli("show", "nowhere", cwd=tmp_path).returncode == 2

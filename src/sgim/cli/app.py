@@ -144,6 +144,9 @@ def show_command(
     head = Table(title=escape(f"run {run_dir}"), show_header=False)
     for key in ("env", "learner", "movements", "eval_every", "seed", "task_space"):
         head.add_row(key, escape(str(cfg.get(key, "?"))))
+    for key in ("env_params", "learner_params", "teacher"):  # as given: what the run changed
+        if cfg.get(key):
+            head.add_row(key, escape(json.dumps(cfg[key], sort_keys=True)))
     if data["problem"] is None:
         status = "complete"
     elif data["result"] is None:
