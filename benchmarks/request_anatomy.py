@@ -2,8 +2,9 @@
 
 Reads a sweep folder's ``sgim-acts`` runs (``sgim reproduce --preset teachers...``) and, for the
 requests made after movement ``--after`` (1000, as claim C8) with their goal in a specialist's
-region, counts them by the teacher asked, the goal mode that chose them (interest or random
-share) and the kind (mimicry: an imitated action; emulation: a shown outcome only), with the
+region, counts them by the teacher asked, the goal mode that chose them (the random share, or
+"interest": any other mode, including the tree's low-competence goals under ``choice =
+"region"``) and the kind (mimicry: an imitated action; emulation: a shown outcome only), with the
 mean distance between the goal asked about and the outcome the teacher showed. It shows whether
 the learner could have seen which teacher answers well where (docs/sgim_acts.md §4.4). Run:
 
@@ -14,9 +15,10 @@ the learner could have seen which teacher answers well where (docs/sgim_acts.md 
 from __future__ import annotations
 
 import argparse
+import sys
 from collections import defaultdict
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 import numpy as np
 from rich.console import Console
@@ -69,13 +71,25 @@ def anatomy(out: Path, after: int) -> list[dict[str, Any]]:
     return rows
 
 
+def _bad_input(message: str) -> NoReturn:
+    print(f"error: {message}", file=sys.stderr)
+    raise SystemExit(2)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("sweep", type=Path)
     parser.add_argument("--after", type=int, default=1000)
     parser.add_argument("--out", type=Path, default=None)
     args = parser.parse_args()
+    if not (args.sweep / "runs").is_dir():
+        _bad_input(f"sweep: {args.sweep} holds no sweep (no runs/ folder)")
     rows = anatomy(args.sweep, args.after)
+    if not rows:
+        _bad_input(
+            f"sweep: no {SGIM_ACTS} requests in a specialist's region after movement "
+            f"{args.after} in {args.sweep}"
+        )
     cols = ("interest mimicry", "interest emulation", "random mimicry", "random emulation")
     table = Table(title=f"sgim-acts requests after movement {args.after}, by specialist region")
     for c in ("space", "region of", "asked", "requests", "share", *cols, "answer distance"):

@@ -456,6 +456,20 @@ def test_answers_choose_a_kind_by_interest_and_its_teacher_by_answers() -> None:
     assert learner.answering_teacher(1, np.array([-0.5, 0.0])) == 3
 
 
+def test_answers_weigh_a_random_kind_by_the_cost_of_the_teacher_asked() -> None:
+    """The random share's ``1/c̄`` of a kind is that of the teacher the answers would ask for the
+    goal: A cheap but refused, B dear (1000): both social kinds are then asked of B (nearer than
+    C) and weighed at its cost."""
+    learner = _acts(teacher_choice="answers")
+    learner.teachers[1].cost = 1000.0  # type: ignore[misc]
+    learner.shown_outcome = np.array([[-0.5, 0.0], [0.5, 0.0], [0.0, 0.9]])
+    learner.shown_teacher = np.array([0, 1, 2])
+    g = np.array([-0.5, 0.0])  # A's answers nearest
+    np.testing.assert_allclose(learner.random_weights(g)[:3], [1 / 10, 1 / 30, 1 / 30])
+    learner.refused[0] = True
+    np.testing.assert_allclose(learner.random_weights(g)[:3], [1 / 10, 1 / 1010, 1 / 1010])
+
+
 def test_shown_progress_is_measured_at_the_demonstrated_outcome() -> None:
     """``progress_at = shown``: a social episode's Δ is the competence its own movements gain at
     the outcome the teacher showed (the demonstration itself is not counted)."""

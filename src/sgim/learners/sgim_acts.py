@@ -340,10 +340,16 @@ class SgimActs(BuiltOnSaggRiac):
             return p.imitations * p.movement_cost
         return p.imitations * p.movement_cost + self.teachers[i].cost
 
-    def random_weights(self) -> FloatArray:
+    def random_weights(self, goal: FloatArray | None = None) -> FloatArray:
         """Random choice of a strategy: ``∝ 1 / c̄(s)`` over the available ones (each strategy
-        gets the same expected share of the cost spent at random)."""
-        w = np.array([1.0 / self.expected_cost(s) for s in range(len(self.strategies))])
+        gets the same expected share of the cost spent at random). With ``teacher_choice =
+        "answers"`` and a goal, a kind's ``c̄`` is that of the teacher the answers would ask about
+        it (not of the kind's first teacher, which may cost otherwise or have refused)."""
+        n_s = len(self.strategies)
+        asked: list[int] = list(range(n_s))
+        if self.params.teacher_choice == "answers" and goal is not None:
+            asked = [self.answering_teacher(s, goal) for s in range(n_s)]
+        w = np.array([1.0 / self.expected_cost(t) for t in asked])
         return np.asarray(w * self._available(), dtype=float)
 
     def record_episode(self, goal: FloatArray, strategy: int, delta: float, cost: float) -> None:
@@ -359,8 +365,9 @@ class SgimActs(BuiltOnSaggRiac):
         leaf = leaf_index(g, self._leaf_low, self._leaf_high, self.sagg.task_space)
         self.ep_leaf = np.concatenate([self.ep_leaf, leaf])
         w = self.params.window
-        key = int(self._ep_keys()[-1])
-        mine = np.flatnonzero(self._ep_keys() == key)
+        keys = self._ep_keys()
+        key = int(keys[-1])
+        mine = np.flatnonzero(keys == key)
         self._overall[key] = strategy_interest(self.ep_delta[mine], self.ep_cost[mine], w)
         self._own[:, leaf[0]] = self._leaf_interests(int(leaf[0]))
 
@@ -396,7 +403,7 @@ class SgimActs(BuiltOnSaggRiac):
             here = interest[:, leaf]
             if np.nan_to_num(here, posinf=1.0).max() > 0:
                 return choose_pair(here, self.rng)[0]
-        return choose_pair(self.random_weights(), self.rng)[0]
+        return choose_pair(self.random_weights(goal), self.rng)[0]
 
     def answering_teacher(self, s: int, goal: FloatArray) -> int:
         """The strategy of ``s``'s kind whose teacher's shown outcomes come nearest to ``goal``
