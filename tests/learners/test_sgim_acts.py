@@ -524,13 +524,21 @@ def _fake(
     err: float,
     trace: dict[str, np.ndarray],
     teacher: dict[str, Any],
+    space: str = "small",
 ) -> None:
     from sgim.experiment.evaluation import EVALUATION_COLUMNS
     from sgim.io import atomic_savez, atomic_write_json
 
-    d = root / "runs" / f"{label}-small" / f"seed-{k}"
+    d = root / "runs" / f"{label}-{space}" / f"seed-{k}"
     cfg = RunConfig.from_dict(
-        {"env": "rare", "learner": learner, "teacher": teacher, "seed": k, "movements": 2000}
+        {
+            "env": "rare",
+            "learner": learner,
+            "teacher": teacher,
+            "seed": k,
+            "movements": 2000,
+            "task_space": space,
+        }
     )
     atomic_write_json(d / "config.json", {"config": cfg.to_dict()})
     rows = [[0, 1.0, 1.0, 1.0, 1.0, 0.0, 0], [2000, err, err, err, err, 0.5, 0]]
@@ -541,7 +549,11 @@ def _fake(
     atomic_write_json(d / "result.json", {"timing_s": {}})
 
 
-def _claims(tmp: Path, acts_demos: int, acts_err: float, to_right: float) -> dict[str, object]:
+def _claims(
+    tmp: Path, acts_demos: int, acts_err: float, to_right: float, large_to_right: float = -1.0
+) -> dict[str, object]:
+    """Fake SGIM-D and SGIM-ACTS runs in the small space (and, with ``large_to_right >= 0``,
+    SGIM-ACTS runs in the large one sending that share of requests to the right specialist)."""
     from sgim.analysis.claims import StatsOptions, evaluate_claims
     from sgim.sweep import load_runs
 
@@ -569,6 +581,10 @@ def _claims(tmp: Path, acts_demos: int, acts_err: float, to_right: float) -> dic
             "demo_teacher": teacher,
         }
         _fake(tmp, "sgim-acts", "sgim-acts", k, acts_err + 0.002 * g.standard_normal(), trace, ts)
+        if large_to_right >= 0:
+            wrong = g.random(m) > large_to_right
+            trace = {**trace, "demo_teacher": np.where(wrong, 2, right)}
+            _fake(tmp, "sgim-acts", "sgim-acts", k, acts_err, trace, ts, space="large")
     claims = evaluate_claims(
         load_runs(tmp), make_bench(), np.random.default_rng(1), StatsOptions(n_boot=200)
     )
@@ -589,6 +605,14 @@ def test_claims_c7_c8_on_constructed_runs(tmp_path: Path) -> None:
     assert bad["C7"].verdict == "not held"  # type: ignore[attr-defined]
     assert bad["C8"].verdict == "not held"  # type: ignore[attr-defined]
     assert bad["C8"].numbers["share_A"] < 0.7  # type: ignore[attr-defined]
+    # judged in each task space: right in the small space, wrong in the large one: not held
+    mixed = _claims(tmp_path / "mixed", 12, 0.051, to_right=0.95, large_to_right=0.4)
+    c8 = mixed["C8"]
+    assert c8.verdict == "not held", c8.summary  # type: ignore[attr-defined]
+    assert c8.numbers["share_A"] > 0.9 > 0.6 > c8.numbers["share_A_large"]  # type: ignore[attr-defined]
+    assert "small: " in c8.summary and "large: " in c8.summary  # type: ignore[attr-defined]
+    both = _claims(tmp_path / "both", 12, 0.051, to_right=0.95, large_to_right=0.95)
+    assert both["C8"].verdict == "held"  # type: ignore[attr-defined]
 
 
 @pytest.mark.parametrize("mode", ["cost", "interest"])

@@ -39,9 +39,10 @@ Measures (``n_occ`` occupied benchmark cells, the estimate of the reachable spac
   one-sided, margin 10% of SGIM-D's error).
 - teacher choice (C8): for each specialist (a teacher with a ``region`` in the active runs'
   configuration), per run the share of its requests made after movement ``c8_after`` (1000)
-  whose goal lies in that region and that went to that specialist; held when for every
-  specialist the mean share is significantly above ``c8_share`` (0.7; one-sample t-test).
-  Runs with no request in a region are left out (their number is reported).
+  whose goal lies in that region and that went to that specialist; held when, in every task
+  space with runs, for every specialist the mean share is significantly above ``c8_share``
+  (0.7; one-sample t-test). Runs with no request in a region are left out (their number is
+  reported).
 - goals (C6): the share of self-generated goals (``goal_mode`` 1-3, i.e. not imitation) whose
   benchmark cell is occupied. Held when SGIM-D's share is significantly above SAGG-RIAC's, SGIM-D's
   mean share is at least ``c6_min_fraction`` (0.5, "most goals") and SAGG-RIAC's below it.
@@ -554,41 +555,45 @@ def claim_c7(g: _Groups) -> Claim:
 
 def claim_c8(g: _Groups) -> Claim:
     opt = g.opt
-    space = "small" if len(g.get(ACTIVE, "small")) >= 2 else "large"
-    runs = g.get(ACTIVE, space)
-    if len(runs) < 2:
-        return _not_tested("C8", [f"{ACTIVE}-{space}"])
-    specialists = specialist_regions(runs[0])
+    spaces = [s for s in ("small", "large") if len(g.get(ACTIVE, s)) >= 2]
+    if not spaces:
+        return _not_tested("C8", [f"{ACTIVE}-small"])
+    specialists = specialist_regions(g.get(ACTIVE, spaces[0])[0])
     if not specialists:
         return Claim("C8", CLAIMS["C8"], "not tested", f"{ACTIVE} has no specialist teacher")
     tests: list[Comparison | None] = []
     parts: list[str] = []
     numbers: dict[str, float | str] = {}
-    for i, name, boxes in specialists:
-        shares = [request_shares(r, i, boxes, opt.c8_after) for r in runs]
-        have = [x for x in shares if not math.isnan(x)]
-        numbers[f"share_{name}"] = float(np.mean(have)) if have else math.nan
-        numbers[f"runs_without_requests_{name}"] = float(len(shares) - len(have))
-        if len(have) < 2:
-            parts.append(f"{name}: {len(have)} runs with requests in its region")
-            tests.append(None)
-            continue
-        t = g.one_sample(
-            have,
-            opt.c8_share,
-            "greater",
-            f"share of requests in {name}'s region going to {name} > {opt.c8_share:g}",
-        )
-        tests.append(t)
-        parts.append(
-            f"{name}'s region: {_fmt(t.mean_a)} of requests to {name} ({_p(t)}, "
-            f"{len(have)}/{len(shares)} runs asked there)"
-        )
+    for space in spaces:  # judged in every task space with runs (the first: unsuffixed numbers)
+        runs = g.get(ACTIVE, space)
+        suffix = "" if space == spaces[0] else f"_{space}"
+        here: list[str] = []
+        for i, name, boxes in specialists:
+            shares = [request_shares(r, i, boxes, opt.c8_after) for r in runs]
+            have = [x for x in shares if not math.isnan(x)]
+            numbers[f"share_{name}{suffix}"] = float(np.mean(have)) if have else math.nan
+            numbers[f"runs_without_requests_{name}{suffix}"] = float(len(shares) - len(have))
+            if len(have) < 2:
+                here.append(f"{name}: {len(have)} runs with requests in its region")
+                tests.append(None)
+                continue
+            t = g.one_sample(
+                have,
+                opt.c8_share,
+                "greater",
+                f"{space}: share of requests in {name}'s region going to {name} > {opt.c8_share:g}",
+            )
+            tests.append(t)
+            here.append(
+                f"{name}'s region: {_fmt(t.mean_a)} of requests to {name} ({_p(t)}, "
+                f"{len(have)}/{len(shares)} runs asked there)"
+            )
+        parts.append(f"{space}: " + "; ".join(here) if len(spaces) > 1 else "; ".join(here))
     done = tuple(t for t in tests if t is not None)
     if len(done) < len(tests):
-        return Claim("C8", CLAIMS["C8"], "not tested", "; ".join(parts), done, numbers)
+        return Claim("C8", CLAIMS["C8"], "not tested", " | ".join(parts), done, numbers)
     ok = all(t.significant(opt.alpha) for t in done)
-    return Claim("C8", CLAIMS["C8"], _verdict(ok), "; ".join(parts), done, numbers)
+    return Claim("C8", CLAIMS["C8"], _verdict(ok), " | ".join(parts), done, numbers)
 
 
 def evaluate_claims(
