@@ -556,8 +556,8 @@ def claim_c7(g: _Groups) -> Claim:
 def claim_c8(g: _Groups) -> Claim:
     opt = g.opt
     spaces = [s for s in ("small", "large") if len(g.get(ACTIVE, s)) >= 2]
-    if not spaces:
-        return _not_tested("C8", [f"{ACTIVE}-small"])
+    if not spaces:  # (named as before per-space judging, so such claims files keep their bytes)
+        return _not_tested("C8", [f"{ACTIVE}-large"])
     specialists = specialist_regions(g.get(ACTIVE, spaces[0])[0])
     if not specialists:
         return Claim("C8", CLAIMS["C8"], "not tested", f"{ACTIVE} has no specialist teacher")
