@@ -27,7 +27,7 @@ from dataclasses import dataclass
 from typing import Literal, TypedDict
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from sgim.inverse import InverseModel
 from sgim.memory import Memory
@@ -86,10 +86,12 @@ class LocalParams:
                 f"sigma_min ({self.sigma_min}) must not exceed sigma_max ({self.sigma_max})"
             )
 
-    def sigma(self, nearest_distance: float) -> float:
-        """``max(sigma_min, sigma_max * min(1, D(y_c, y_g) / distance_scale))``."""
-        ratio = min(1.0, nearest_distance / self.distance_scale)
-        return max(self.sigma_min, self.sigma_max * ratio)
+    def sigma(self, nearest_distance: ArrayLike) -> FloatArray:
+        """``max(sigma_min, sigma_max * min(1, D(y_c, y_g) / distance_scale))``, elementwise (one
+        distance, or one per goal of a batch)."""
+        ratio = np.minimum(1.0, np.asarray(nearest_distance, dtype=float) / self.distance_scale)
+        out: FloatArray = np.maximum(self.sigma_min, self.sigma_max * ratio)
+        return out
 
 
 def exploration_probability(
@@ -101,9 +103,16 @@ def exploration_probability(
         return 1.0
     d_c = float(memory.nearest_outcomes(goal, 1)[0][0])
     d_org = float(np.linalg.norm(goal - rest_outcome))
-    if d_org == 0.0:
-        return 0.0 if d_c == 0.0 else 1.0
-    return min(1.0, explore_scale * d_c / d_org)
+    return float(_explore_p(np.array(d_c), np.array(d_org), explore_scale))
+
+
+def _explore_p(d_c: FloatArray, d_org: FloatArray, explore_scale: float) -> FloatArray:
+    """``min(1, explore_scale * d_c / d_org)`` elementwise; where ``d_org = 0`` (the goal is the
+    rest outcome) 0 if it is known (``d_c = 0``), else 1."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = np.minimum(1.0, explore_scale * d_c / d_org)
+    out: FloatArray = np.where(d_org > 0, p, (d_c > 0).astype(float))
+    return out
 
 
 def reach(
@@ -156,9 +165,7 @@ def reach_many(
     elif kind == "paper":
         d_c = memory.nearest_outcomes(goals, 1)[0][:, 0]
         d_org = np.sqrt(np.sum((goals - rest_outcome) ** 2, axis=1))
-        with np.errstate(divide="ignore", invalid="ignore"):
-            p = np.where(d_org > 0, np.minimum(1.0, explore_scale * d_c / d_org), d_c > 0)
-        explore = np.less(u, p)
+        explore = np.less(u, _explore_p(d_c, d_org, explore_scale))
     else:
         explore = np.less(u, local.p_random)
     actions = np.empty((b, n_a))
@@ -173,8 +180,7 @@ def reach_many(
         actions[aim], strategy[aim] = a, int(Strategy.EXPLOIT)
         return actions, strategy
     d_c = dist[:, 0]
-    ratio = np.minimum(1.0, d_c / local.distance_scale)
-    sigma = np.maximum(local.sigma_min, local.sigma_max * ratio)
+    sigma = local.sigma(d_c)
     half = 0.5 * (motor_space.high - motor_space.low)
     a = a + sigma[:, None] * half * rng.standard_normal((aim.size, n_a))
     actions[aim] = np.minimum(np.maximum(a, motor_space.low), motor_space.high)
