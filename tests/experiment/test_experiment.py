@@ -98,9 +98,8 @@ def test_resume_equals_uninterrupted(tmp_path: Path, learner: str, params: dict[
     assert not (tmp_path / "cut" / "checkpoint.npz").exists()
 
 
-def _cut_without(tmp_path: Path, cfg: RunConfig, key: str) -> Path:
-    """A run interrupted at movement 300 whose ``config.json`` does not record
-    ``learner_params.<key>``, as if written before that parameter existed."""
+def _cut(tmp_path: Path, cfg: RunConfig) -> Path:
+    """``cfg`` run into ``tmp_path / "cut"`` and interrupted at movement 300."""
 
     def stop(done: int, total: int, ev: object) -> None:
         if done >= 300:
@@ -108,7 +107,13 @@ def _cut_without(tmp_path: Path, cfg: RunConfig, key: str) -> Path:
 
     with pytest.raises(Interrupt):
         run(cfg, tmp_path / "cut", progress=stop)
-    cut = tmp_path / "cut"
+    return tmp_path / "cut"
+
+
+def _cut_without(tmp_path: Path, cfg: RunConfig, key: str) -> Path:
+    """A run interrupted at movement 300 whose ``config.json`` does not record
+    ``learner_params.<key>``, as if written before that parameter existed."""
+    cut = _cut(tmp_path, cfg)
     record = json.loads((cut / "config.json").read_text())
     del record["inputs"]["config"]["learner_params"][key]
     atomic_write_json(cut / "config.json", record)
@@ -134,6 +139,44 @@ def test_a_run_recorded_before_a_compatible_parameter_resumes(tmp_path: Path) ->
     with pytest.raises(ConfigError, match="^learner_params.goals_per_ask: .* without this"):
         run(other, cut, resume=True)
     run(cfg, cut, resume=True)
+    assert (cut / "trace.npz").read_bytes() == (whole / "trace.npz").read_bytes()
+
+
+def test_the_rods_runs_record_the_mujoco_release_and_the_arms_none() -> None:
+    """``engine`` names the package whose release changes the physics: its installed version
+    is an input of the rod's runs; the analytic arms have none."""
+    from importlib import metadata
+
+    from sgim.experiment.inputs import run_inputs
+    from sgim.experiment.run_config import build
+
+    rod = run_inputs(build(RunConfig.from_dict({"env": "fishing", "movements": 10})))
+    assert rod["engine"] == {"mujoco": metadata.version("mujoco")}
+    assert "engine" not in run_inputs(build(RunConfig.from_dict(SMALL)))
+
+
+def test_resume_refuses_a_run_made_with_another_engine_release(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A run recorded under another release of its engine is refused, naming the release; a
+    record made before sgim recorded engines (no ``engine``) is not compared and resumes."""
+    from importlib import metadata
+
+    from sgim.envs.arm import PlanarArm
+
+    monkeypatch.setattr(PlanarArm, "engine", "mujoco", raising=False)  # arm3 as if on MuJoCo
+    cfg = RunConfig.from_dict(SMALL)
+    whole = _run(tmp_path, "whole")
+    cut = _cut(tmp_path, cfg)
+    record = json.loads((cut / "config.json").read_text())
+    assert record["inputs"]["engine"] == {"mujoco": metadata.version("mujoco")}
+    record["inputs"]["engine"] = {"mujoco": "3.0.0"}
+    atomic_write_json(cut / "config.json", record)
+    with pytest.raises(ConfigError, match=r"^engine\.mujoco: .* made with mujoco 3\.0\.0, this is"):
+        run(cfg, cut, resume=True)
+    del record["inputs"]["engine"]  # as written before sgim recorded engines: not compared
+    atomic_write_json(cut / "config.json", record)
+    run(cfg, cut, resume=True)  # the checkpoint's record names this release
     assert (cut / "trace.npz").read_bytes() == (whole / "trace.npz").read_bytes()
 
 

@@ -58,7 +58,9 @@ class Environment(Protocol):
     Optional: a class attribute ``inverse_defaults`` (a mapping of ``InverseModel`` fields), the
     inverse model that suits this environment's map for learners that choose their own goals; a
     run's goal learner starts its ``learner_params.inverse`` from it
-    (``sgim.experiment.run_config.learner_params_for``).
+    (``sgim.experiment.run_config.learner_params_for``). Optional: a class attribute ``engine``
+    (the name of an installed package, e.g. ``"mujoco"``) whose release changes the results;
+    runs record its version among their inputs (``sgim.experiment.inputs.run_inputs``).
     """
 
     name: str

@@ -4,6 +4,7 @@ inputs changed, naming the input."""
 from __future__ import annotations
 
 import dataclasses
+from importlib import metadata
 from typing import Any
 
 from sgim import __version__
@@ -15,7 +16,10 @@ from sgim.io import file_sha256, json_value
 def run_inputs(setup: Setup) -> dict[str, Any]:
     """What a run's results depend on: the resolved configuration (every parameter, defaults
     filled in, so equivalent configurations compare equal), the SHA-256 of each file it names,
-    and the sgim version."""
+    the sgim version, and for an environment that names its physics ``engine`` (a package, e.g.
+    the fishing rod's ``"mujoco"``) that package's installed version: another release of the
+    engine changes the physics, so a run is not continued or skipped under one it was not made
+    with."""
     config = setup.config
     d = config.to_dict()
     d["task_space_scale"] = config.scale
@@ -48,7 +52,11 @@ def run_inputs(setup: Setup) -> dict[str, Any]:
                 files[name] = {"path": path, "sha256": file_sha256(path)}
             except OSError as exc:
                 raise ConfigError(f"{name}: cannot read {path} ({exc.strerror or exc})") from None
-    return {"config": json_value(d), "files": files, "sgim": __version__}
+    inputs: dict[str, Any] = {"config": json_value(d), "files": files, "sgim": __version__}
+    engine = getattr(env, "engine", None)
+    if isinstance(engine, str):
+        inputs["engine"] = {engine: metadata.version(engine)}
+    return inputs
 
 
 #: parameters added to sgim whose value here does exactly what the sgim before them did (checked
@@ -84,6 +92,15 @@ def check_inputs(stored: Any, current: dict[str, Any], where: str) -> None:
                 f"{name}: the contents of {new_f.get('path', old_f.get('path'))} changed since "
                 f"the run started (sha256 {str(old_f.get('sha256'))[:12]} then, "
                 f"{str(new_f.get('sha256'))[:12]} now); restore the file or start a new run"
+            )
+    # a record without engine versions was made before sgim recorded them: not compared
+    for name, old_v in sorted((stored.get("engine") or {}).items()):
+        new_v = (current.get("engine") or {}).get(name)
+        if old_v != new_v:
+            raise ConfigError(
+                f"engine.{name}: the run being resumed was made with {name} {old_v}, this is "
+                f"{new_v}; finish it with that release (pip install {name}=={old_v}) or start "
+                "a new run"
             )
     if stored.get("sgim") != current["sgim"]:
         raise ConfigError(

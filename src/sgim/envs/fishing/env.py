@@ -138,6 +138,9 @@ class FishingRod:
     inverse_defaults: ClassVar[Mapping[str, Any]] = MappingProxyType(
         {"kind": "gp", "length_scale": 0.5, "noise": 0.04}
     )
+    #: the physics engine, a package whose release a run records in its inputs (``Environment``
+    #: protocol): another MuJoCo release changes where casts land (docs/reproduce.md)
+    engine: ClassVar[str] = "mujoco"
     #: the last MuJoCo warning message captured while simulating ("" if none)
     last_warning: str = field(default="", init=False, repr=False)
     #: physics steps rolled out so far (all casts, including the few past each landing)
