@@ -233,6 +233,10 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
             ["--learner", "sgim-d", "--set", "learner_params.goals_per_ask=4"],
             "goals_per_ask must be 1 for sgim-d (its episodes choose one goal at a time), got 4",
         ),
+        (
+            ["--set", "learner_params.goals_per_ask=60"],
+            "learner_params.goals_per_ask: 60 exceeds the run's batch (50)",
+        ),
         (["--set", "env_params.joints=0"], "joints must be a positive integer, got 0"),
         (["--set", "env_params.noise=abc"], "env_params.noise: expected a number, got 'abc'"),
         (

@@ -149,6 +149,13 @@ def build(config: RunConfig, env: Environment | None = None) -> Setup:
     learner = make_learner(
         config.learner, context, learner_params_for(env, config.learner, config.learner_params)
     )
+    per_ask = getattr(getattr(learner, "params", None), "goals_per_ask", 1)
+    if per_ask > config.batch:  # one ask proposes at most `batch` movements (the run's loop)
+        raise ConfigError(
+            f"learner_params.goals_per_ask: {per_ask} exceeds the run's batch ({config.batch}), "
+            "the most movements one ask may propose; lower it or raise batch "
+            f"(--set batch={per_ask})"
+        )
     return Setup(
         config=config,
         env=env,

@@ -56,10 +56,10 @@ class SaggRiacParams:
     local: LocalParams = LocalParams()
     #: ``paper`` low level: factor on the exploration probability (algorithms §2 default 1)
     explore_scale: float = 1.0
-    #: goals drawn per ``ask`` (up to the run's ``batch``): ``1`` is the paper's one goal per
-    #: movement; ``B > 1`` draws ``B`` goals and their actions from the tree and the memory as
-    #: they are, so a goal does not see the outcomes of the goals drawn with it, for ``B`` times
-    #: fewer calls (docs/performance.md "Goals per ask")
+    #: goals drawn per ``ask`` (at most the run's ``batch``, checked when a run is built): ``1``
+    #: is the paper's one goal per movement; ``B > 1`` draws ``B`` goals and their actions from
+    #: the tree and the memory as they are, so a goal does not see the outcomes of the goals
+    #: drawn with it, for ``B`` times fewer calls (docs/performance.md "Goals per ask")
     goals_per_ask: int = 1
 
     def __post_init__(self) -> None:
