@@ -670,3 +670,39 @@ def test_f5_data_from_a_real_run(tmp_path: Path) -> None:
     mv, err, demos = data["curves"]["sgim-acts"]
     np.testing.assert_array_equal(mv, [0, 500, 1000])
     assert demos[0, -1] == n_demo and err.shape == (1, 3)
+
+
+def test_result_json_names_the_teachers_that_ran_out_of_budget(tmp_path: Path) -> None:
+    """A teacher whose budget is spent refuses the next request; the finished run's
+    ``result.json`` names it (``learner.refused_teachers``), and ``sgim show`` says so."""
+    import json
+    import subprocess
+    import sys
+
+    ts = teacher_set(0.33, cost=20.0)
+    ts["A"] = {**ts["A"], "budget": 2}
+    cfg = RunConfig.from_dict(
+        {
+            "env": "rare",
+            "learner": "sgim-acts",
+            "teacher": ts,
+            "learner_params": {"imitations": 7},
+            "movements": 600,
+            "eval_every": 600,
+            "seed": 2,
+        }
+    )
+    run(cfg, tmp_path / "a")
+    result = json.loads((tmp_path / "a" / "result.json").read_text())
+    assert result["learner"] == {"refused_teachers": [0]}
+    with np.load(tmp_path / "a" / "trace.npz") as t:
+        assert int(np.sum(t["demo_teacher"] == 0)) == 2  # its two demonstrations, then none
+        assert int(np.sum(t["demo_teacher"] == 1)) > 0
+    shown = subprocess.run(
+        [sys.executable, "-m", "sgim.cli", "show", str(tmp_path / "a")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert shown.returncode == 0
+    assert "out of budget: teacher 0 (A)" in shown.stdout

@@ -222,6 +222,9 @@ def _loop(
         "timing_s": vars(timing) | {"wall_this_session": wall},
         "inputs": inputs,
     }
+    summary = getattr(learner, "summary", None)
+    if callable(summary):
+        result_record["learner"] = summary()
     atomic_write_json(out_dir / RESULT_FILE, result_record)
     checkpoint.unlink(missing_ok=True)
     return result_record

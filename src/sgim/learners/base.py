@@ -95,7 +95,11 @@ class Teacher(Protocol):
 
 @runtime_checkable
 class Learner(Protocol):
-    """An ask/tell learner of an inverse model ``y -> a``."""
+    """An ask/tell learner of an inverse model ``y -> a``.
+
+    Optional: a method ``summary() -> dict`` of JSON values, what a finished run's
+    ``result.json`` should record of the learner beyond its trace (``"learner"``; e.g. the
+    teachers that refused SGIM-ACTS's requests)."""
 
     name: str
     memory: Memory
