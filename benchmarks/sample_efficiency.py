@@ -54,6 +54,10 @@ VARIANTS: dict[str, tuple[str, dict[str, Any]]] = {
         "sagg-riac",
         {"inverse": {"kind": "gp", "gp_mean": "linear"}},
     ),
+    # a model to perform, another to explore: the gp reads the memory, local-linear learns
+    "sagg-riac, gp evaluation": ("sagg-riac", {"evaluation_inverse": {"kind": "gp"}}),
+    "goal-random, gp evaluation": ("goal-random", {"evaluation_inverse": {"kind": "gp"}}),
+    "random, gp evaluation": ("random", {"inverse": {"kind": "gp"}}),
     "sagg-riac local + gp likelihood": (
         "sagg-riac",
         {"inverse": {"kind": "gp", "gp_hyper": "likelihood"}},

@@ -363,6 +363,59 @@ def test_sagg_riac_learns_on_the_classic_50_joint_arm(tmp_path: Path) -> None:
 LEARNING_ORDER = ("random", "goal-random", "sagg-riac")
 
 
+def test_a_gp_evaluation_reads_the_7_joint_arms_memory_better_and_changes_no_movement(
+    tmp_path: Path,
+) -> None:
+    """``evaluation_inverse`` is the model of evaluation only: the run's movements are the same
+    bits, its errors those of that model on the run's memory. Measured (10 seeds, 2000
+    movements, ``benchmarks/sample_efficiency.py``): the gp lowers SAGG-RIAC's error on
+    arm7-classic in every seed, by 0.0035 to 0.0080."""
+    from sgim.experiment import build
+    from sgim.experiment.evaluation import benchmark_errors
+    from sgim.inverse import InverseModel
+
+    base = {"env": "arm7-classic", "movements": 2000, "eval_every": 1000}
+    for seed in range(3):
+        plain, gp = (
+            run(RunConfig.from_dict({**base, "seed": seed, **extra}), tmp_path / f"{name}{seed}")
+            for name, extra in (
+                ("plain", {}),
+                ("gp", {"learner_params": {"evaluation_inverse": {"kind": "gp"}}}),
+            )
+        )
+        a = (tmp_path / f"plain{seed}" / "trace.npz").read_bytes()
+        assert a == (tmp_path / f"gp{seed}" / "trace.npz").read_bytes()
+        assert gp["final"]["mean_error"] < plain["final"]["mean_error"] - 0.002, (seed, gp, plain)
+    # its errors are the gp's on the run's memory, with the run's evaluation noise
+    with_gp = {"learner_params": {"evaluation_inverse": {"kind": "gp"}}}
+    setup = build(RunConfig.from_dict({**base, "seed": 0, "movements": 300, **with_gp}))
+    lrn = setup.learner
+    while len(lrn.memory) < 300:
+        proposal = lrn.ask(1)
+        lrn.tell(proposal, setup.env.execute(proposal.actions, setup.env_rng))
+    goals = setup.benchmark.goals
+    gp_model = InverseModel(kind="gp")
+    expected = gp_model.infer(lrn.memory, goals, setup.env.motor_space)
+    np.testing.assert_array_equal(lrn.infer(goals), expected)
+    errors, _ = benchmark_errors(lrn, setup.env, goals, np.random.default_rng(5))
+    reached = setup.env.execute(expected, np.random.default_rng(5)).outcomes
+    np.testing.assert_array_equal(errors, np.linalg.norm(goals - reached, axis=1))
+
+
+def test_a_run_recorded_before_the_evaluation_model_existed_resumes(tmp_path: Path) -> None:
+    """``evaluation_inverse = None`` (the learner's own model) is what sgim did before the
+    parameter existed (``COMPATIBLE_ADDITIONS``): a record without it resumes, byte-identical."""
+    cfg = RunConfig.from_dict(SMALL)
+    whole = _run(tmp_path, "whole")
+    cut = _cut_without(tmp_path, cfg, "evaluation_inverse")
+    gp = RunConfig.from_dict({**SMALL, "learner_params": {"evaluation_inverse": {"kind": "gp"}}})
+    with pytest.raises(ConfigError, match="^learner_params.evaluation_inverse: .* without this"):
+        run(gp, cut, resume=True)
+    run(cfg, cut, resume=True)
+    for name in ("trace.npz", "evaluation.csv"):
+        assert (cut / name).read_bytes() == (whole / name).read_bytes()
+
+
 @pytest.mark.parametrize("learner", ["random", "sagg-riac", "sgim-d", "demos-only"])
 def test_failed_movements_stay_out_of_memory(tmp_path: Path, learner: str) -> None:
     from sgim.envs.base import Outcomes, Status

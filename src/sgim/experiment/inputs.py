@@ -62,7 +62,10 @@ def run_inputs(setup: Setup) -> dict[str, Any]:
 #: parameters added to sgim whose value here does exactly what the sgim before them did (checked
 #: by a bit-identity test when added): a record without one of them is equal to a configuration
 #: with that value, so runs recorded before the parameter existed resume and are skipped
-COMPATIBLE_ADDITIONS: dict[str, Any] = {"learner_params.goals_per_ask": 1}
+COMPATIBLE_ADDITIONS: dict[str, Any] = {
+    "learner_params.goals_per_ask": 1,
+    "learner_params.evaluation_inverse": None,
+}
 
 
 def check_inputs(stored: Any, current: dict[str, Any], where: str) -> None:

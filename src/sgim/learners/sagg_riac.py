@@ -61,6 +61,11 @@ class SaggRiacParams:
     #: the tree and the memory as they are, so a goal does not see the outcomes of the goals
     #: drawn with it, for ``B`` times fewer calls (docs/performance.md "Goals per ask")
     goals_per_ask: int = 1
+    #: the inverse model of :meth:`SaggRiac.infer`, exploitation only (the benchmark
+    #: evaluation, algorithms §6); ``None``: ``inverse``. A costlier model here reads the memory
+    #: better without slowing learning: the ``gp`` on arm7-classic (docs/inverse_model.md,
+    #: "A model to perform, another to explore")
+    evaluation_inverse: InverseModel | None = None
 
     def __post_init__(self) -> None:
         if self.low_level not in LOW_LEVELS:
@@ -172,7 +177,8 @@ class SaggRiac:
         return gamma
 
     def infer(self, goals: FloatArray) -> FloatArray:
-        return self.params.inverse.infer(self.memory, goals, self.motor_space)
+        model = self.params.evaluation_inverse or self.params.inverse
+        return model.infer(self.memory, goals, self.motor_space)
 
     def state(self) -> dict[str, Any]:
         return {
