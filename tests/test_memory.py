@@ -413,10 +413,15 @@ def test_on_demand_neighbourhoods_stay_exact_as_the_memory_grows(n_a: int) -> No
 
 @pytest.mark.parametrize("n_a", [3, 16])
 @pytest.mark.parametrize("shrunk", [True, False])
-def test_batched_neighbourhoods_equal_brute_force(n_a: int, shrunk: bool) -> None:
+@pytest.mark.parametrize("alone_min", [0, memory_module._ALONE_MIN_ROWS])
+def test_batched_neighbourhoods_equal_brute_force(
+    n_a: int, shrunk: bool, alone_min: int, monkeypatch: pytest.MonkeyPatch
+) -> None:
     """``neighbour_indices`` (all points at once: one query per kd-tree tier and a tree over the
-    buffer, or one float32 matrix product) gives each point's exact ``K_p``, ties by index,
-    with coarse values (many ties), copies of one action, and points asked twice."""
+    buffer, or one float32 matrix product; above 12-D the cached points extended one by one
+    where ``_ALONE_MIN_ROWS`` allows) gives each point's exact ``K_p``, ties by index, with
+    coarse values (many ties), copies of one action, and points asked twice."""
+    monkeypatch.setattr(memory_module, "_ALONE_MIN_ROWS", alone_min)
     rng = np.random.default_rng(10 + n_a)
     n = 700 if shrunk else 3000  # unshrunk: above _SCAN_EXACT_MAX and one action BLOCK
     A = np.round(rng.uniform(-1, 1, (n, n_a)), 1)
@@ -433,6 +438,8 @@ def test_batched_neighbourhoods_equal_brute_force(n_a: int, shrunk: bool) -> Non
                 assert kidx.shape == (12, min(k, len(mem)))
                 for j, p in enumerate(points):
                     np.testing.assert_array_equal(kidx[j], brute(mem.actions, mem.actions[p], k)[1])
+        # both tiers keep each asked point's answer, extended later by the rows added since
+        assert mem._hood_k == 10 and int(mem._hood_at[7]) == len(mem)
 
 
 def test_resumed_run_ends_identical_to_uninterrupted_run() -> None:

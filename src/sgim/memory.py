@@ -62,6 +62,9 @@ _OLD_STATE_VERSIONS = (1,)
 _NO_INDEX = np.iinfo(np.int64).max
 #: up to this many stored actions, action queries are plain float64 scans
 _SCAN_EXACT_MAX = 512
+#: above ``_TREE_MAX_DIM``, the smallest memory where a batch's cached points scan their newer
+#: rows one by one (below it one product for all is cheaper: ``benchmarks/learner_cost.py``)
+_ALONE_MIN_ROWS = 8192
 #: action spaces of at most this many dimensions get a kd-tree (it prunes there; in 24-D it
 #: visits most points and is slower than the scan: docs/performance.md)
 _TREE_MAX_DIM = 12
@@ -795,11 +798,13 @@ class Memory:
         return kidx[inv.reshape(-1)]
 
     def _hoods_batch(self, pts: IntArray, kk: int) -> IntArray:
-        """:meth:`_hood` for distinct points ``pts``: the cached answers, extended in the kd-tree
-        tier by the rows added since they were cached (one batched search for all points)."""
+        """:meth:`_hood` for distinct points ``pts``: the cached answers, extended by the rows
+        added since they were cached: in the kd-tree tier one batched search for all points;
+        in the scan tier (above ``_TREE_MAX_DIM``) each cached point scans only its rows since
+        and the points never asked share one matrix product."""
         n = self._n
-        if self._aindex is None or kk < 1 or (self._hood_k == 0 and kk == n):
-            return self._nearest_actions_batch(self._a[pts], kk)[1]  # scan: no cache gain
+        if kk < 1 or (self._hood_k == 0 and kk == n):
+            return self._nearest_actions_batch(self._a[pts], kk)[1]
         if self._hood_k == 0:
             self._hood(int(pts[0]), kk)  # sets the cache up, as one query would
         if kk != self._hood_k:
@@ -809,7 +814,20 @@ class Memory:
         done = at >= n
         out[done] = self._hood_idx[pts[done]]
         rows = np.flatnonzero(~done)
-        if rows.size:
+        if rows.size and self._aindex is None:
+            # a point cached at s scans rows [s, n) alone when they are few (most points were
+            # asked < 2 048 movements before): cheaper than its share of one product over all n
+            # rows, once n is large enough that the product, not the per-call overhead, costs
+            alone = (at[rows] >= 0) & (n >= _ALONE_MIN_ROWS) & (n - at[rows] <= n // 4)
+            full = rows[~alone]
+            if full.size:
+                p = pts[full]
+                d2k, ixk = self._nearest_actions_batch(self._a[p], kk)
+                self._hood_d2[p], self._hood_idx[p], self._hood_at[p] = d2k, ixk, n
+                out[full] = ixk
+            for r in rows[alone]:
+                out[r] = self._hood(int(pts[r]), kk)
+        elif rows.size:
             p = pts[rows]
             since = np.maximum(at[rows], 0)
             d2k, ixk = self._nearest_actions_batch(
