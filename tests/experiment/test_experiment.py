@@ -172,7 +172,11 @@ def test_resume_refuses_a_run_made_with_another_engine_release(
     assert record["inputs"]["engine"] == {"mujoco": metadata.version("mujoco")}
     record["inputs"]["engine"] = {"mujoco": "3.0.0"}
     atomic_write_json(cut / "config.json", record)
-    with pytest.raises(ConfigError, match=r"^engine\.mujoco: .* made with mujoco 3\.0\.0, this is"):
+    with pytest.raises(ConfigError, match=r"^engine\.mujoco: the run was made with mujoco 3\.0\.0"):
+        run(cfg, cut, resume=True)
+    record["inputs"]["engine"] = "3.0.0"  # a damaged record: refused, not a traceback
+    atomic_write_json(cut / "config.json", record)
+    with pytest.raises(ConfigError, match="has no valid record of its engine"):
         run(cfg, cut, resume=True)
     del record["inputs"]["engine"]  # as written before sgim recorded engines: not compared
     atomic_write_json(cut / "config.json", record)
@@ -236,6 +240,10 @@ def _cli(*args: str, cwd: Path) -> subprocess.CompletedProcess[str]:
         (
             ["--set", "learner_params.goals_per_ask=60"],
             "learner_params.goals_per_ask: 60 exceeds the run's batch (50)",
+        ),
+        (
+            ["--set", "learner_params.evaluation_inverse.noise=0.05"],
+            "learner_params.evaluation_inverse: name its kind (e.g. evaluation_inverse.kind=gp)",
         ),
         (["--set", "env_params.joints=0"], "joints must be a positive integer, got 0"),
         (["--set", "env_params.noise=abc"], "env_params.noise: expected a number, got 'abc'"),

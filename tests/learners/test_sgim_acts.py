@@ -680,7 +680,7 @@ def test_result_json_names_the_teachers_that_ran_out_of_budget(tmp_path: Path) -
     import sys
 
     ts = teacher_set(0.33, cost=20.0)
-    ts["A"] = {**ts["A"], "budget": 2}
+    ts = {"C": ts["C"], "B": ts["B"], "A": {**ts["A"], "budget": 2}}  # given out of name order
     cfg = RunConfig.from_dict(
         {
             "env": "rare",
@@ -694,7 +694,7 @@ def test_result_json_names_the_teachers_that_ran_out_of_budget(tmp_path: Path) -
     )
     run(cfg, tmp_path / "a")
     result = json.loads((tmp_path / "a" / "result.json").read_text())
-    assert result["learner"] == {"refused_teachers": [0]}
+    assert result["learner"] == {"teachers": ["A", "B", "C"], "refused_teachers": [0]}
     with np.load(tmp_path / "a" / "trace.npz") as t:
         assert int(np.sum(t["demo_teacher"] == 0)) == 2  # its two demonstrations, then none
         assert int(np.sum(t["demo_teacher"] == 1)) > 0
@@ -706,3 +706,24 @@ def test_result_json_names_the_teachers_that_ran_out_of_budget(tmp_path: Path) -
     )
     assert shown.returncode == 0
     assert "out of budget: teacher 0 (A)" in shown.stdout
+
+
+def test_teachers_are_in_name_order_whatever_the_order_given(tmp_path: Path) -> None:
+    """Teacher ``i`` is the ``i``-th name (``config.json`` writes the table sorted; a resumed
+    run rebuilt from a table in another order must find its teachers where they were)."""
+    env = make_env("rare")
+    ts = teacher_set(0.33, cost=20.0)
+    backwards = {k: ts[k] for k in ("C", "A", "B")}
+    assert list(make_teachers(backwards, env, np.random.default_rng(0))) == ["A", "B", "C"]
+    base = {
+        "env": "rare",
+        "learner": "sgim-acts",
+        "learner_params": {"imitations": 7},
+        "movements": 400,
+        "eval_every": 200,
+        "seed": 1,
+    }
+    run(RunConfig.from_dict({**base, "teacher": ts}), tmp_path / "sorted")
+    run(RunConfig.from_dict({**base, "teacher": backwards}), tmp_path / "backwards")
+    a = (tmp_path / "sorted" / "trace.npz").read_bytes()
+    assert a == (tmp_path / "backwards" / "trace.npz").read_bytes()

@@ -185,19 +185,24 @@ def show_command(
                 )
             except (TypeError, ValueError, KeyError):
                 console.print("budget: unreadable", highlight=False)
-        refused = (data["result"].get("learner") or {}).get("refused_teachers")
+        summary = data["result"].get("learner")
+        summary = summary if isinstance(summary, dict) else {}
+        refused, names = summary.get("refused_teachers"), summary.get("teachers")
         if isinstance(refused, list) and refused:
             console.print(
-                "out of budget: "
-                + ", ".join(_teacher_label(cfg.get("teacher"), i) for i in refused),
+                "out of budget: " + ", ".join(_teacher_label(names, i) for i in refused),
                 highlight=False,
             )
 
 
-def _teacher_label(teachers: object, index: object) -> str:
-    """``teacher 1 (B)``: a teacher of a run's ``teacher`` table by its index, with its name."""
-    names = list(teachers) if isinstance(teachers, dict) else []
-    if isinstance(index, int) and 0 <= index < len(names):
+def _teacher_label(names: object, index: object) -> str:
+    """``teacher 1 (B)``: a teacher by its index in ``result.json``'s ``learner.teachers``."""
+    if (
+        isinstance(names, list)
+        and isinstance(index, int)
+        and not isinstance(index, bool)
+        and 0 <= index < len(names)
+    ):
         return escape(f"teacher {index} ({names[index]})")
     return escape(f"teacher {index}")
 

@@ -4,6 +4,7 @@ inputs changed, naming the input."""
 from __future__ import annotations
 
 import dataclasses
+import importlib
 from importlib import metadata
 from typing import Any
 
@@ -55,8 +56,17 @@ def run_inputs(setup: Setup) -> dict[str, Any]:
     inputs: dict[str, Any] = {"config": json_value(d), "files": files, "sgim": __version__}
     engine = getattr(env, "engine", None)
     if isinstance(engine, str):
-        inputs["engine"] = {engine: metadata.version(engine)}
+        inputs["engine"] = {engine: _release(engine)}
     return inputs
+
+
+def _release(package: str) -> str:
+    """The installed release of ``package``: its distribution's version, else (a build without
+    package metadata) its module's ``__version__``."""
+    try:
+        return metadata.version(package)
+    except metadata.PackageNotFoundError:
+        return str(getattr(importlib.import_module(package), "__version__", "unknown"))
 
 
 #: parameters added to sgim whose value here does exactly what the sgim before them did (checked
@@ -97,13 +107,15 @@ def check_inputs(stored: Any, current: dict[str, Any], where: str) -> None:
                 f"{str(new_f.get('sha256'))[:12]} now); restore the file or start a new run"
             )
     # a record without engine versions was made before sgim recorded them: not compared
-    for name, old_v in sorted((stored.get("engine") or {}).items()):
+    engines = stored.get("engine") or {}
+    if not isinstance(engines, dict):
+        raise ConfigError(f"out: {where} has no valid record of its engine ({engines!r})")
+    for name, old_v in sorted(engines.items()):
         new_v = (current.get("engine") or {}).get(name)
         if old_v != new_v:
             raise ConfigError(
-                f"engine.{name}: the run being resumed was made with {name} {old_v}, this is "
-                f"{new_v}; finish it with that release (pip install {name}=={old_v}) or start "
-                "a new run"
+                f"engine.{name}: the run was made with {name} {old_v}, this is {new_v}; use that "
+                f"release (pip install {name}=={old_v}) or start a new run ({where})"
             )
     if stored.get("sgim") != current["sgim"]:
         raise ConfigError(

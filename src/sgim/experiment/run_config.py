@@ -177,6 +177,14 @@ def learner_params_for(env: Environment, learner: str, params: dict[str, Any]) -
     environment named its model resumes with it). Random babbling and demonstrations-only keep
     the library's default: their memories (clustered round the natural outcome, or round the
     demonstrations) are read better by it (docs/inverse_model.md, "The fishing rod's default")."""
+    # ``evaluation_inverse`` is a model of its own: without a kind, fields such as ``noise``
+    # would silently configure a local-linear model that ignores them
+    evaluation = params.get("evaluation_inverse")
+    if learner in GOAL_LEARNERS and isinstance(evaluation, Mapping) and "kind" not in evaluation:
+        raise ConfigError(
+            "learner_params.evaluation_inverse: name its kind (e.g. evaluation_inverse.kind=gp); "
+            f"its other fields start from that kind's library defaults, got {dict(evaluation)!r}"
+        )
     defaults = getattr(env, "inverse_defaults", None)
     inverse = params.get("inverse", {})
     # a bad ``inverse`` value is left to the learner, which names it

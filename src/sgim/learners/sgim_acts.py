@@ -549,10 +549,13 @@ class SgimActs(BuiltOnSaggRiac):
 
     # ------------------------------------------------------------------ state
     def summary(self) -> dict[str, Any]:
-        """For ``result.json``: the teachers (indices into ``teachers``, as the trace's
-        ``demo_teacher``) that refused a request because their budget was spent; each refuses
-        once and is not asked again."""
-        return {"refused_teachers": np.flatnonzero(self.refused).tolist()}
+        """For ``result.json``: the teachers' names (index ``i`` is the trace's
+        ``demo_teacher = i``) and the indices of those that refused a request because their
+        budget was spent; each refuses once and is not asked again."""
+        return {
+            "teachers": list(self.teacher_names),
+            "refused_teachers": np.flatnonzero(self.refused).tolist(),
+        }
 
     def state(self) -> dict[str, Any]:
         n_a, n_y = self.sagg.motor_space.dim, self.sagg.task_space.dim

@@ -113,14 +113,17 @@ def make_teachers(
     params: dict[str, Any], env: Environment, rng: np.random.Generator
 ) -> dict[str, Teacher]:
     """The named teachers of an active learner: ``params`` maps a name to a ``TeacherParams``
-    table (``teacher.A.region = ...``). Teacher ``i`` (in table order) draws from the ``i``-th
-    child of ``rng`` (``Generator.spawn``)."""
+    table (``teacher.A.region = ...``), in name order whatever the order given (teacher ``i``,
+    the trace's ``demo_teacher = i``, is the ``i``-th name: ``config.json`` writes the table
+    sorted, and a resumed run must find its teachers where they were); teacher ``i`` draws from
+    the ``i``-th child of ``rng`` (``Generator.spawn``)."""
     if not isinstance(params, dict) or not params:
         raise ConfigError(
             "teacher: sgim-acts needs a table of named teachers, e.g. teacher.A.kind = 'scripted'"
         )
     out: dict[str, Teacher] = {}
-    for (name, table), child in zip(params.items(), rng.spawn(len(params)), strict=True):
+    named = sorted(params.items(), key=lambda item: str(item[0]))
+    for (name, table), child in zip(named, rng.spawn(len(params)), strict=True):
         if not isinstance(table, dict):
             raise ConfigError(f"teacher.{name}: expected a table of teacher options, got {table!r}")
         p = build_dataclass(TeacherParams, table, f"teacher.{name}")
