@@ -184,6 +184,22 @@ def test_resume_refuses_a_run_made_with_another_engine_release(
     assert (cut / "trace.npz").read_bytes() == (whole / "trace.npz").read_bytes()
 
 
+def test_a_refusal_shows_a_table_set_on_one_side_briefly() -> None:
+    """A whole model set in the record and unset in the command: named, shown cut to 100
+    characters of JSON, not as a 600-character dict repr."""
+    from sgim.experiment.inputs import check_inputs
+
+    model = {f"field_{i}": 0.5 for i in range(20)}
+    stored = {"config": {"learner_params": {"evaluation_inverse": model}}, "files": {}}
+    current = {"config": {"learner_params": {"evaluation_inverse": None}}, "files": {}}
+    with pytest.raises(ConfigError) as err:
+        check_inputs({**stored, "sgim": "x"}, {**current, "sgim": "x"}, "here")
+    text = str(err.value)
+    head = 'learner_params.evaluation_inverse: the run being resumed has {"field_0"'
+    assert text.startswith(head)
+    assert text.endswith("..., the command asks for None (here)") and len(text) < 220
+
+
 def test_resume_refuses_a_different_config(tmp_path: Path) -> None:
     _run(tmp_path, "a")
     with pytest.raises(ConfigError, match="^seed: the run being resumed has 3"):

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import dataclasses
 import importlib
+import json
 from importlib import metadata
 from typing import Any
 
@@ -92,10 +93,11 @@ def check_inputs(stored: Any, current: dict[str, Any], where: str) -> None:
         if old is _ABSENT:
             raise ConfigError(
                 f"{key}: the run being resumed was recorded by an sgim without this parameter "
-                f"(now {new!r}); finish it with that sgim or start a new run ({where})"
+                f"(now {_shown(new)}); finish it with that sgim or start a new run ({where})"
             )
         raise ConfigError(
-            f"{key}: the run being resumed has {old!r}, the command asks for {new!r} ({where})"
+            f"{key}: the run being resumed has {_shown(old)}, the command asks for {_shown(new)} "
+            f"({where})"
         )
     old_files, new_files = stored.get("files") or {}, current["files"]
     for name in sorted(set(old_files) | set(new_files)):
@@ -136,6 +138,13 @@ def check_same_config(prior: RunConfig, config: RunConfig) -> None:
 
 #: a key missing from a recorded configuration
 _ABSENT = object()
+
+
+def _shown(value: Any) -> str:
+    """A recorded value in a refusal: its repr, a table (e.g. a whole inverse model set on one
+    side only) as its compact JSON, either cut to 100 characters."""
+    text = json.dumps(value, sort_keys=True) if isinstance(value, dict) else repr(value)
+    return text if len(text) <= 100 else f"{text[:97]}..."
 
 
 def _first_diff(a: Any, b: Any, prefix: str) -> tuple[str, Any, Any] | None:
