@@ -5,6 +5,7 @@ from __future__ import annotations
 import platform
 import subprocess
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,6 +23,42 @@ def versions() -> dict[str, str]:
         "numpy": np.__version__,
         "scipy": scipy.__version__,
         "mujoco": mujoco.__version__,
+    }
+
+
+#: the numpy SIMD levels whose kernels (``exp``, sums) round differently in the last bits
+_SIMD_LEVELS = (
+    "X86_V2",
+    "X86_V3",
+    "X86_V4",
+    "AVX512_SKX",
+    "AVX512_ICL",
+    "AVX512_SPR",
+    "ASIMD",
+    "SVE",
+)
+
+
+def machine() -> dict[str, Any]:
+    """What a run's floating-point bits depend on beyond the package versions: the CPU
+    architecture, the SIMD levels numpy dispatches its kernels to on it (after any
+    ``NPY_DISABLE_CPU_FEATURES``) and the BLAS library's kernel. Learners whose inverse model
+    does more floating-point work (the ``gp``) give other bits on another SIMD level
+    (docs/reproduce.md)."""
+    from threadpoolctl import threadpool_info
+
+    try:  # private to numpy; its absence only loses this record
+        from numpy._core._multiarray_umath import __cpu_features__ as features
+    except ImportError:
+        features = {}
+    return {
+        "arch": platform.machine(),
+        "numpy_simd": [level for level in _SIMD_LEVELS if features.get(level)],
+        "blas": [
+            {k: str(lib.get(k)) for k in ("internal_api", "architecture", "version")}
+            for lib in threadpool_info()
+            if lib.get("user_api") == "blas"
+        ],
     }
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+import platform
 import signal
 import subprocess
 import sys
@@ -39,6 +40,8 @@ def test_run_directory_contents(tmp_path: Path) -> None:
     ]
     record = json.loads((out / "config.json").read_text())
     assert record["config"]["seed"] == 3 and "numpy" in record["versions"]
+    assert record["machine"]["arch"] == platform.machine()  # what the bits depend on
+    assert isinstance(record["machine"]["numpy_simd"], list) and record["machine"]["blas"]
     assert record["git_source_changed"] in (True, False, None)  # None outside a checkout
     with (out / "evaluation.csv").open() as fh:
         rows = list(csv.DictReader(fh))

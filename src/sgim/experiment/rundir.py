@@ -33,7 +33,7 @@ from sgim.experiment.evaluation import EVALUATION_COLUMNS, Evaluation
 from sgim.experiment.run_config import RunConfig
 from sgim.experiment.trace import MOVEMENT_ARRAYS
 from sgim.io import npz_shapes
-from sgim.provenance import git_revision, git_source_changed, versions
+from sgim.provenance import git_revision, git_source_changed, machine, versions
 
 CONFIG_FILE = "config.json"
 EVALUATION_FILE = "evaluation.csv"
@@ -80,6 +80,7 @@ def config_record(config: RunConfig, inputs: dict[str, Any]) -> dict[str, Any]:
         "config": config.to_dict(),
         "inputs": inputs,
         "versions": versions(),
+        "machine": machine(),
         "git_revision": git_revision(),
         "git_source_changed": git_source_changed(),
     }
