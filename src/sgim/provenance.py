@@ -42,9 +42,8 @@ _SIMD_LEVELS = (
 def machine() -> dict[str, Any]:
     """What a run's floating-point bits depend on beyond the package versions: the CPU
     architecture, the SIMD levels numpy dispatches its kernels to on it (after any
-    ``NPY_DISABLE_CPU_FEATURES``) and the BLAS library's kernel. Learners whose inverse model
-    does more floating-point work (the ``gp``) give other bits on another SIMD level
-    (docs/reproduce.md)."""
+    ``NPY_DISABLE_CPU_FEATURES``) and the BLAS library's kernel: the ``gp`` learners and
+    SGIM-ACTS were measured to give other bits on another CPU (docs/reproduce.md, "The CPU")."""
     from threadpoolctl import threadpool_info
 
     try:  # private to numpy; its absence only loses this record
