@@ -44,6 +44,9 @@ def machine() -> dict[str, Any]:
     architecture, the SIMD levels numpy dispatches its kernels to on it (after any
     ``NPY_DISABLE_CPU_FEATURES``) and the BLAS library's kernel: the ``gp`` learners and
     SGIM-ACTS were measured to give other bits on another CPU (docs/reproduce.md, "The CPU")."""
+    # scipy's BLAS loaded first: the record must not depend on which modules the process
+    # happened to import before, or config.json's bytes would differ between executors
+    import scipy.linalg  # noqa: F401
     from threadpoolctl import threadpool_info
 
     try:  # private to numpy; its absence only loses this record
@@ -54,9 +57,14 @@ def machine() -> dict[str, Any]:
         "arch": platform.machine(),
         "numpy_simd": [level for level in _SIMD_LEVELS if features.get(level)],
         "blas": [
-            {k: str(lib.get(k)) for k in ("internal_api", "architecture", "version")}
-            for lib in threadpool_info()
-            if lib.get("user_api") == "blas"
+            dict(zip(("internal_api", "architecture", "version"), key, strict=True))
+            for key in sorted(
+                {
+                    tuple(str(lib.get(k)) for k in ("internal_api", "architecture", "version"))
+                    for lib in threadpool_info()
+                    if lib.get("user_api") == "blas"
+                }
+            )
         ],
     }
 
